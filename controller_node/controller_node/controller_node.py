@@ -22,7 +22,7 @@ from ffr.controller_factory import build_controller, build_saturation, build_sen
 from ffr.scenario_params import ROS_NODE_KEYS
 from ffr_msgs.msg import ControllerStatus, PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
-from ffr_plant_node import contract
+from ffr_plant_node import contract, wire
 from ffr_plant_node.node_parameters import (
     CONTROLLER_SPECS,
     QOS_DEPTH_SPEC,
@@ -73,27 +73,40 @@ class ControllerNode(Node):
                          reliability=contract.LOOP_QOS.reliability, durability=contract.LOOP_QOS.durability)
         self.torque_pub = self.create_publisher(Vector3Stamped, check_topic(NODE_NAME, values, 'torque_topic'), qos)
         self.status_pub = self.create_publisher(ControllerStatus, check_topic(NODE_NAME, values, 'status_topic'), qos)
-        self.create_subscription(PlantState, check_topic(NODE_NAME, values, 'state_topic'), self._on_state, qos)
+        # Raw bytes in and out, unpacked and packed by `wire` (see there why not message objects).
+        self.create_subscription(PlantState, check_topic(NODE_NAME, values, 'state_topic'), self._on_state, qos,
+                                 raw=True)
         self.create_subscription(ReferenceMsg, check_topic(NODE_NAME, values, 'reference_topic'),
-                                 self._on_reference, qos)
-        self.states: dict[int, PlantState] = {}
-        self.references: dict[int, ReferenceMsg] = {}
+                                 self._on_reference, qos, raw=True)
+        self.states: dict[int, wire.DecodedPlantState] = {}
+        self.references: dict[int, wire.DecodedReference] = {}
         self.last_tick = -1
         self.commands = 0
         self.wait_for_subscribers = check_integer(NODE_NAME, values, 'wait_for_subscribers', 0)
         self.ready = False
-        self.complete: list[tuple[PlantState, ReferenceMsg]] = []
+        self.complete: list[tuple[wire.DecodedPlantState, wire.DecodedReference]] = []
         self.get_logger().info(
             f'controller {type(self.controller).__name__} (mode {getattr(self.controller, "mode", "")}), '
             f'torque limit {self.saturation.limit.tolist()} N m, ideal sensor: {self.sensor.is_ideal}')
 
-    def _on_state(self, msg: PlantState) -> None:
-        self.states[int(msg.tick)] = msg
-        self._try(int(msg.tick))
+    def _on_state(self, data: bytes) -> None:
+        msg = self._decode(wire.decode_plant_state, data, 'plant state')
+        if msg is not None:
+            self.states[msg.tick] = msg
+            self._try(msg.tick)
 
-    def _on_reference(self, msg: ReferenceMsg) -> None:
-        self.references[int(msg.tick)] = msg
-        self._try(int(msg.tick))
+    def _on_reference(self, data: bytes) -> None:
+        msg = self._decode(wire.decode_reference, data, 'reference')
+        if msg is not None:
+            self.references[msg.tick] = msg
+            self._try(msg.tick)
+
+    def _decode(self, decode, data: bytes, what: str):
+        try:
+            return decode(data)
+        except wire.WireFormatError as error:
+            self.get_logger().error(f'{what} ignored: {error}', throttle_duration_sec=1.0)
+            return None
 
     def _try(self, tick: int) -> None:
         if tick not in self.states or tick not in self.references:
@@ -113,24 +126,23 @@ class ControllerNode(Node):
         while self.complete:
             self._answer(*self.complete.pop(0))
 
-    def _answer(self, state_msg: PlantState, ref_msg: ReferenceMsg) -> None:
-        tick = int(state_msg.tick)
+    def _answer(self, state_msg: wire.DecodedPlantState, ref_msg: wire.DecodedReference) -> None:
+        tick = state_msg.tick
         if tick <= self.last_tick:
             # A repeated tick (a replay restarted): the law's memory belongs to a later tick.
             self.get_logger().warning(f'tick {tick} after tick {self.last_tick}: controller reset')
             self.controller.reset()
             self.sensor.reset()
         self.last_tick = tick
-        measured = self.sensor.measure(contract.hub_state_from_msg(state_msg))
-        ref = contract.reference_from_msg(ref_msg)
-        t = contract.seconds_from_stamp(state_msg.header.stamp)
-        command = np.asarray(self.controller.compute(measured, ref, t), dtype=float)
+        measured = self.sensor.measure(contract.hub_state_of(state_msg))
+        ref = contract.reference_of(ref_msg)
+        t_ns = state_msg.stamp_ns
+        command = np.asarray(self.controller.compute(measured, ref, t_ns / contract.NS_PER_S), dtype=float)
         applied, mask = self.saturation.apply(command)
         self.controller.record_applied(applied)
-        t_ns = contract.ns_from_stamp(state_msg.header.stamp)
-        frame = state_msg.header.frame_id
-        self.torque_pub.publish(contract.torque_msg(applied, t_ns, frame))
-        self.status_pub.publish(contract.status_msg(
+        frame = state_msg.frame_id
+        self.torque_pub.publish(wire.vector3_stamped(applied, t_ns, frame))
+        self.status_pub.publish(wire.controller_status(
             getattr(self.controller, 'mode', ''), mask, measured.omega_BN_B - ref.omega_RN_R,
             measured.theta_pseudo - ref.theta_R, command, tick, t_ns, frame))
         self.commands += 1

@@ -27,6 +27,7 @@ if TYPE_CHECKING:
 
     from ffr.guidance import Reference
     from ffr.plant_interface import HubState
+    from ffr_plant_node.wire import DecodedPlantState, DecodedReference
 
 # Default topic names (relative: they resolve in the node's namespace and can be remapped
 # with `-r plant/imu:=/fc/imu`).
@@ -152,6 +153,20 @@ def hub_state_from_msg(msg: PlantState) -> HubState:
         t=seconds_from_stamp(msg.header.stamp), q_BN=array4(msg.q_bn),
         omega_BN_B=array3(msg.omega_bn_b), omega_dot_BN_B=array3(msg.omega_dot_bn_b),
         theta_pseudo=array3(msg.theta_pseudo))
+
+
+def hub_state_of(decoded: DecodedPlantState) -> HubState:
+    """ffr HubState of a PlantState unpacked by ``wire.decode_plant_state``."""
+    from ffr.plant_interface import HubState
+    return HubState(t=decoded.stamp_ns / NS_PER_S, q_BN=decoded.q_BN, omega_BN_B=decoded.omega_BN_B,
+                    omega_dot_BN_B=decoded.omega_dot_BN_B, theta_pseudo=decoded.theta_pseudo)
+
+
+def reference_of(decoded: DecodedReference) -> Reference:
+    """ffr Reference of a Reference message unpacked by ``wire.decode_reference``."""
+    from ffr.guidance import Reference
+    return Reference(t=decoded.stamp_ns / NS_PER_S, omega_RN_R=decoded.omega_RN_R, theta_R=decoded.theta_R,
+                     q_RN=decoded.q_RN, omega_dot_RN_R=decoded.omega_dot_RN_R, phase=decoded.phase)
 
 
 def imu_msg(state: HubState, t_ns: int, frame_id: str) -> Imu:

@@ -12,6 +12,8 @@ NON_FINITE = 'non_finite'
 WRONG_FRAME = 'wrong_frame'
 STALE = 'stale'
 FUTURE = 'future'
+# Bytes on the torque topic that do not decode as a Vector3Stamped (set aside like STALE).
+MALFORMED = 'malformed'
 
 
 @dataclass(frozen=True)
@@ -20,7 +22,7 @@ class TorqueVerdict:
 
     Attributes:
         accepted: True when the command may be applied.
-        reason: empty when accepted, else one of NON_FINITE, WRONG_FRAME, STALE, FUTURE.
+        reason: empty when accepted, else one of NON_FINITE, WRONG_FRAME, STALE, FUTURE, MALFORMED.
         torque_B: the command clipped to the plant's safety limit (N m), when accepted.
         clipped: per axis, True where the safety limit clipped the command.
     """

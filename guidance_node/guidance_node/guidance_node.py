@@ -18,7 +18,7 @@ from ffr.controller_factory import build_guidance
 from ffr.scenario_params import ROS_NODE_KEYS
 from ffr_msgs.msg import PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
-from ffr_plant_node import contract
+from ffr_plant_node import contract, wire
 from ffr_plant_node.node_parameters import (
     GUIDANCE_SPECS,
     QOS_DEPTH_SPEC,
@@ -59,15 +59,17 @@ class GuidanceNode(Node):
                          reliability=contract.LOOP_QOS.reliability, durability=contract.LOOP_QOS.durability)
         self.reference_pub = self.create_publisher(
             ReferenceMsg, check_topic(NODE_NAME, values, 'reference_topic'), qos)
-        self.create_subscription(PlantState, check_topic(NODE_NAME, values, 'state_topic'), self._on_state, qos)
+        # Raw bytes in and out, unpacked and packed by `wire` (see there why not message objects).
+        self.create_subscription(PlantState, check_topic(NODE_NAME, values, 'state_topic'), self._on_state, qos,
+                                 raw=True)
         self.references = 0
         self.wait_for_subscribers = check_integer(NODE_NAME, values, 'wait_for_subscribers', 0)
         self.ready = False
-        self.pending: list[PlantState] = []
+        self.pending: list[bytes] = []
         self.get_logger().info(f'guidance profile {type(self.guidance).__name__}')
 
-    def _on_state(self, msg: PlantState) -> None:
-        self.pending.append(msg)
+    def _on_state(self, data: bytes) -> None:
+        self.pending.append(data)
         self.flush()
 
     def flush(self) -> None:
@@ -83,12 +85,18 @@ class GuidanceNode(Node):
         while self.pending:
             self._answer(self.pending.pop(0))
 
-    def _answer(self, msg: PlantState) -> None:
-        state = contract.hub_state_from_msg(msg)
+    def _answer(self, data: bytes) -> None:
+        try:
+            msg = wire.decode_plant_state(data)
+        except wire.WireFormatError as error:
+            self.get_logger().error(f'plant state ignored: {error}', throttle_duration_sec=1.0)
+            return
+        state = contract.hub_state_of(msg)
         self.guidance.observe(state)
         ref = self.guidance.reference(state.t)
-        self.reference_pub.publish(contract.reference_msg(
-            ref, int(msg.tick), contract.ns_from_stamp(msg.header.stamp), msg.header.frame_id))
+        self.reference_pub.publish(wire.reference(
+            ref.omega_RN_R, ref.theta_R, ref.q_RN, ref.omega_dot_RN_R, str(ref.phase), msg.tick, msg.stamp_ns,
+            msg.frame_id))
         self.references += 1
 
 
