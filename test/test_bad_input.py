@@ -1,6 +1,7 @@
 """Bad input never crashes the plant or loses the bag (nodes as real processes).
 
-- A command source that sends NaN / inf torques, a wrong frame, and stale and future stamps
+- A command source that sends NaN / inf torques, a wrong frame, stale and future stamps and bytes
+  that are no Vector3Stamped
   (test/ros_helpers/external_rate_damper.py --faults, at known ticks of a 5 s run): the plant
   refuses every bad command, counts each by reason, applies the fault policy hold_last at
   the faulty ticks (the applied torque equals the previous tick's, exactly), applies the good
@@ -70,7 +71,8 @@ def test_bad_commands_are_refused_and_the_fault_policy_applies(tmp_path):
     assert report['outcome'] == 'completed'
     assert report['faults'] == {'non_finite': len(nan_ticks), 'wrong_frame': len(frame_ticks)}
     assert report['rejected_commands'] == {'non_finite': len(nan_ticks), 'wrong_frame': len(frame_ticks),
-                                           'stale': len(stamp_ticks), 'future': len(stamp_ticks)}
+                                           'stale': len(stamp_ticks), 'future': len(stamp_ticks),
+                                           'malformed': len(stamp_ticks)}
     assert report['ticks_commanded'] == 501 - len(nan_ticks) - len(frame_ticks)
 
     applied, n_states, counts = _applied_and_states(tmp_path / 'run' / 'bag')

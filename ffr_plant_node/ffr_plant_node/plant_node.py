@@ -26,6 +26,7 @@ is a fault of that tick, handled by ``fault_policy`` (``hold_last``: the last ap
 """
 from __future__ import annotations
 
+import copy
 import json
 import signal
 import sys
@@ -48,7 +49,7 @@ from sensor_msgs.msg import Imu
 from ffr.controller_factory import ParameterError, control_period
 from ffr.scenario_params import FAULT_POLICIES, PLANT_KEYS, TIMING_MODES, build_plant, parse_plant_section
 from ffr_msgs.msg import Energy, PanelStates, PlantState
-from ffr_plant_node import contract
+from ffr_plant_node import contract, wire
 from ffr_plant_node.node_parameters import (
     QOS_DEPTH_SPEC,
     NodeParameterError,
@@ -60,10 +61,13 @@ from ffr_plant_node.node_parameters import (
     log_configuration,
     topic_spec,
 )
-from ffr_plant_node.torque_check import FUTURE, STALE, check_torque
+from ffr_plant_node.process_tuning import freeze_startup_objects
+from ffr_plant_node.torque_check import FUTURE, MALFORMED, STALE, TorqueVerdict, check_torque
 
 if TYPE_CHECKING:
     from types import FrameType
+
+    from ffr.plant_interface import HubState
 
 NODE_NAME = 'ffr_plant_node'
 TIMEOUT_FAULT = 'timeout'
@@ -227,6 +231,7 @@ class PlantNode(Node):
 
         self.get_logger().info(f'building the {self.config.plant} {self.config.model} plant')
         self.plant, self.model_report = build_plant(self.config)
+        self.warm_up()
         self.t0_ns = contract.period_ns(float(self.plant.hub_state().t))
         self.period_ns = contract.period_ns(self.control_dt)
         self.step_ns = contract.period_ns(self.config.dt)
@@ -241,8 +246,9 @@ class PlantNode(Node):
         self.panels_pub = self.create_publisher(PanelStates, topic['panels_topic'], qos)
         self.applied_pub = self.create_publisher(Vector3Stamped, topic['applied_torque_topic'], qos)
         self.torque_topic = topic['torque_topic']
-        self.commands: deque[tuple[Vector3Stamped, float]] = deque()
-        self.create_subscription(Vector3Stamped, self.torque_topic, self._on_torque, qos)
+        self.commands: deque[tuple[bytes, float]] = deque()
+        # Raw: the command's CDR bytes are unpacked by `wire` (see there why not a message object).
+        self.create_subscription(Vector3Stamped, self.torque_topic, self._on_torque, qos, raw=True)
 
         self.report = RunReport(self.mode, self.fault_policy, self.control_dt)
         self.applied = np.zeros(3)
@@ -254,37 +260,48 @@ class PlantNode(Node):
             f'fault policy {self.fault_policy}, lock-step timeout {self.lockstep_timeout_s:g} s, '
             f'safety limit {self.safety_limit:g} N m')
 
-    def _on_torque(self, msg: Vector3Stamped) -> None:
-        self.commands.append((msg, time.monotonic()))
+    def warm_up(self) -> None:
+        """Run one plant step and every state query on a copy of the plant, before tick 0.
+
+        The first call of each compiled kernel loads its machine code from numba's cache (about
+        40 ms for the flexible chaser): inside the loop that would be a real-time step 40 ms
+        late. The copy is discarded; the plant itself is untouched.
+        """
+        scratch = copy.deepcopy(self.plant)
+        scratch.advance(np.zeros(3), self.config.dt)
+        scratch.hub_state()
+        scratch.energy()
+        scratch.panel_tips()
+        for query in ('tip_positions', 'tip_velocities'):
+            getattr(scratch, query, dict)()
+
+    def _on_torque(self, data: bytes) -> None:
+        self.commands.append((data, time.monotonic()))
 
     # -- publishing -------------------------------------------------------------------------
     def tick_ns(self, k: int) -> int:
         return self.t0_ns + k * self.period_ns
 
     def publish_clock(self, t_ns: int) -> None:
-        msg = Clock()
-        msg.clock = contract.stamp_from_ns(t_ns)
-        self.clock_pub.publish(msg)
+        self.clock_pub.publish(wire.clock(t_ns))
 
-    def publish_tick(self, k: int, t_ns: int) -> np.ndarray:
-        """Publish clock, state, IMU, energy and panels of tick k; return the body rates."""
-        omega, records = self.publish_loop_inputs(k, t_ns)
-        self.publish_records(records)
-        return omega
-
-    def publish_loop_inputs(self, k: int, t_ns: int) -> tuple[np.ndarray, tuple]:
+    def publish_loop_inputs(self, k: int, t_ns: int, state: HubState | None = None) -> tuple[np.ndarray, tuple]:
         """Publish clock, state and IMU of tick k (what guidance and controller wait for).
 
         Returns the body rates and the energy and panel values of the same instant, for
         ``publish_records``: the messages only the recorder reads are built and sent after the
         controller has its inputs (in lock-step right away, in real time half a tick later, so
         that the plant is back on its step schedule and takes the command as it arrives).
+        `state` is the plant's hub state when the caller has it already.
         """
-        state = self.plant.hub_state()
+        if state is None:
+            state = self.plant.hub_state()
         self.publish_clock(t_ns)
-        self.state_pub.publish(contract.plant_state_msg(state, k, t_ns, self.body_frame_id))
+        frame = self.body_frame_id
+        self.state_pub.publish(wire.plant_state(
+            state.q_BN, state.omega_BN_B, state.omega_dot_BN_B, state.theta_pseudo, k, t_ns, frame))
         self.published_wall[k] = time.monotonic()
-        self.imu_pub.publish(contract.imu_msg(state, t_ns, self.body_frame_id))
+        self.imu_pub.publish(wire.imu(state.q_BN, state.omega_BN_B, t_ns, frame))
         self.report.ticks_published += 1
         positions = getattr(self.plant, 'tip_positions', dict)()
         velocities = getattr(self.plant, 'tip_velocities', dict)()
@@ -294,17 +311,22 @@ class PlantNode(Node):
     def publish_records(self, records: tuple) -> None:
         """Publish energy and panel states captured by ``publish_loop_inputs`` (stamped t_k)."""
         t_ns, energy, tips, positions, velocities = records
-        self.energy_pub.publish(contract.energy_msg(energy, t_ns, contract.INERTIAL_FRAME_ID))
-        self.panels_pub.publish(contract.panels_msg(tips, positions, velocities, t_ns, self.body_frame_id))
+        self.energy_pub.publish(wire.energy(energy, t_ns, contract.INERTIAL_FRAME_ID))
+        self.panels_pub.publish(wire.panel_states(tips, positions, velocities, t_ns, self.body_frame_id))
 
     def publish_applied(self, t_ns: int) -> None:
-        self.applied_pub.publish(contract.torque_msg(self.applied, t_ns, self.body_frame_id))
+        self.applied_pub.publish(wire.vector3_stamped(self.applied, t_ns, self.body_frame_id))
 
     # -- commands ---------------------------------------------------------------------------
-    def _judge(self, msg: Vector3Stamped, earliest_ns: int, latest_ns: int):
-        torque = contract.array3(msg.vector)
-        return check_torque(torque, msg.header.frame_id, contract.ns_from_stamp(msg.header.stamp),
-                            self.body_frame_id, earliest_ns, latest_ns, self.safety_limit)
+    def _judge(self, data: bytes, earliest_ns: int, latest_ns: int) -> tuple[TorqueVerdict, int]:
+        """The verdict on one received command and its stamp (-1 for bytes that are no Vector3Stamped)."""
+        try:
+            command = wire.decode_vector3_stamped(data)
+        except wire.WireFormatError:
+            return TorqueVerdict(False, MALFORMED, np.zeros(3), np.zeros(3, dtype=bool)), -1
+        verdict = check_torque(command.vector, command.frame_id, command.stamp_ns, self.body_frame_id,
+                               earliest_ns, latest_ns, self.safety_limit)
+        return verdict, command.stamp_ns
 
     def wait_for_tick_command(self, k: int, t_ns: int, executor: EventsExecutor, stop: StopFlag) -> str:
         """Wait for the command of tick k; set ``self.applied``. Returns '' or the fault reason."""
@@ -315,9 +337,9 @@ class PlantNode(Node):
         deadline = time.monotonic() + wait_s
         while True:
             while self.commands:
-                msg, received = self.commands.popleft()
-                verdict = self._judge(msg, t_ns, t_ns)
-                if verdict.reason in (STALE, FUTURE):
+                data, received = self.commands.popleft()
+                verdict, _ = self._judge(data, t_ns, t_ns)
+                if verdict.reason in (STALE, FUTURE, MALFORMED):
                     self.report.rejected[verdict.reason] += 1
                     continue
                 if not verdict.accepted:
@@ -347,13 +369,28 @@ class PlantNode(Node):
 
     # -- the two timing modes -----------------------------------------------------------------
     def run_lockstep(self, executor: EventsExecutor, stop: StopFlag) -> None:
+        # plant/applied_torque of tick k is published in tick k + 1's wait, after the inputs that
+        # guidance and controller need: only the recorder reads it, and on two cores every send
+        # before the wait is on the loop's critical path. The last one goes out on every way out.
+        unpublished_applied: list[int] = []
+        try:
+            self._lockstep_ticks(executor, stop, unpublished_applied)
+        finally:
+            for t_ns in unpublished_applied:
+                self.publish_applied(t_ns)
+
+    def _lockstep_ticks(self, executor: EventsExecutor, stop: StopFlag, unpublished_applied: list[int]) -> None:
+        state = self.plant.hub_state()
         for k in range(self.n_ticks + 1):
             if stop.signal_name is not None:
                 self.report.outcome = 'stopped_by_signal'
                 return
             t_ns = self.tick_ns(k)
             clock = time.perf_counter()
-            self.publish_tick(k, t_ns)
+            _, records = self.publish_loop_inputs(k, t_ns, state)
+            self.publish_records(records)
+            while unpublished_applied:
+                self.publish_applied(unpublished_applied.pop())
             published = time.perf_counter()
             reason = self.wait_for_tick_command(k, t_ns, executor, stop)
             answered = time.perf_counter()
@@ -373,13 +410,14 @@ class PlantNode(Node):
                 self.report.ticks_commanded += 1
                 if k == 0:
                     self.get_logger().info('tick 0 commanded: the loop is closed')
-            self.publish_applied(t_ns)
+            unpublished_applied.append(t_ns)
             self.report.sim_time_s = (t_ns - self.t0_ns) / contract.NS_PER_S
             if k < self.n_ticks:
                 self.plant.advance(self.applied, self.control_dt)
+                state = self.plant.hub_state()
                 self.report.phase_wall_s['advance'] += time.perf_counter() - answered
                 # As the batch runner: a state beyond the divergence limit ends the run unpublished.
-                if self.diverged(self.plant.hub_state().omega_BN_B):
+                if self.diverged(state.omega_BN_B):
                     self.report.outcome = f'diverged after tick {k}'
                     return
         self.report.outcome = 'completed'
@@ -424,12 +462,11 @@ class PlantNode(Node):
     def _take_latest(self, now_ns: int, answered: set[int]) -> None:
         """Apply the newest valid command; count latency of commands stamped for a published tick."""
         while self.commands:
-            msg, received = self.commands.popleft()
-            verdict = self._judge(msg, now_ns - self.max_command_age_ns, now_ns)
+            data, received = self.commands.popleft()
+            verdict, stamp_ns = self._judge(data, now_ns - self.max_command_age_ns, now_ns)
             if not verdict.accepted:
                 self.report.rejected[verdict.reason] += 1
                 continue
-            stamp_ns = contract.ns_from_stamp(msg.header.stamp)
             k, rest = divmod(stamp_ns - self.t0_ns, self.period_ns)
             if rest == 0 and k in self.published_wall and k not in answered:
                 answered.add(k)
@@ -497,6 +534,7 @@ def main(args: list[str] | None = None) -> int:
             return 2
         executor = EventsExecutor()
         executor.add_node(node)
+        freeze_startup_objects()
         wall_start = time.monotonic()
         if not node.wait_for_peers(executor, stop):
             node.report.outcome = 'stopped_by_signal' if stop.signal_name else 'startup_timeout'

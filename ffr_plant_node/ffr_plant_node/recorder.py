@@ -46,6 +46,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys.base import Nodetype
 
 from ffr_plant_node.bag_io import MessageTypeError, bench_typestore, ensure_msgtype
+from ffr_plant_node.process_tuning import freeze_startup_objects
 
 if TYPE_CHECKING:
     from types import FrameType
@@ -128,6 +129,8 @@ class TopicRecording:
     stamp_from_message: bool = False
     count: int = 0
     refused: bool = False  # its type could not be used: not recorded, logged once
+    last_timestamp_ns: int = 0
+    unreadable_stamps: int = 0  # messages too short for their header stamp (recorded anyway)
     subscription: Subscription | None = None
 
 
@@ -258,11 +261,21 @@ class RecorderNode(Node):
 
     def _record(self, recording: TopicRecording, raw: bytes) -> None:
         if recording.stamp_from_message:
-            timestamp = leading_stamp_ns(raw)
+            try:
+                timestamp = leading_stamp_ns(raw)
+            except (struct.error, IndexError):
+                # Bytes too short for a stamp (a faulty publisher): recorded all the same, at the
+                # topic's last timestamp so that the bag stays in order.
+                timestamp = recording.last_timestamp_ns
+                recording.unreadable_stamps += 1
+                self.get_logger().warning(
+                    f'{recording.topic}: a message of {len(raw)} bytes has no readable stamp; recorded at '
+                    f'the topic\'s last timestamp', throttle_duration_sec=1.0)
         else:
             timestamp = self.get_clock().now().nanoseconds
         assert recording.connection is not None
         self._bag.write(recording.connection, timestamp, raw)
+        recording.last_timestamp_ns = timestamp
         recording.count += 1
         self.messages_received += 1
 
@@ -386,6 +399,7 @@ def main(args: list[str] | None = None) -> int:
             return 2
         executor = EventsExecutor()
         executor.add_node(node)
+        freeze_startup_objects()
         spin_until_stopped(node, executor, stop)
         drain(node, executor)
         if stop.signal_name is not None:

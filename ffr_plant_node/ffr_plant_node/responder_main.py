@@ -13,6 +13,7 @@ from ffr.controller_factory import ParameterError
 from ffr_plant_node import contract
 from ffr_plant_node.node_parameters import NodeParameterError
 from ffr_plant_node.plant_node import ACK_TIMEOUT_S, SPIN_SLICE_S, StopFlag
+from ffr_plant_node.process_tuning import freeze_startup_objects
 
 
 def serve_until_signal(make_node: Callable[[], Node], node_name: str, args: list[str] | None,
@@ -35,6 +36,7 @@ def serve_until_signal(make_node: Callable[[], Node], node_name: str, args: list
             return 2
         executor = EventsExecutor()
         executor.add_node(node)
+        freeze_startup_objects()
         while stop.signal_name is None and rclpy.ok():
             executor.spin_once(timeout_sec=SPIN_SLICE_S)
             node.flush()

@@ -9,8 +9,9 @@ that a test can check what the plant does with them:
   tick % 50 == 10: NaN on x            (plant: fault non_finite, fault policy applies)
   tick % 50 == 20: +inf on z           (plant: fault non_finite)
   tick % 50 == 30: frame "wrong_frame" (plant: fault wrong_frame)
-  tick % 50 == 40: first a command stamped one tick earlier (stale) and one a tick later
-                   (future), then the good one (plant: both refused, the good one applied)
+  tick % 50 == 40: first a command stamped one tick earlier (stale), one a tick later
+                   (future) and six bytes that are no message (malformed), then the good one
+                   (plant: all three refused, the good one applied)
 
 Run: python external_rate_damper.py --gain 500 --limit 50 [--faults]; stops on SIGINT/SIGTERM.
 """
@@ -66,6 +67,7 @@ def main() -> int:
         elif args.faults and tick % 50 == 40:
             command(stamp_ns - PERIOD_NS, frame, 1.0, 1.0, 1.0)
             command(stamp_ns + PERIOD_NS, frame, 1.0, 1.0, 1.0)
+            pub.publish(b'\x00\x01\x00\x00\x01\x00')  # serialized bytes that end inside the header
         command(stamp_ns, frame, *torque)
 
     node.create_subscription(Imu, 'plant/imu', on_imu, qos)
