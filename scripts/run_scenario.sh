@@ -4,6 +4,7 @@
 #
 #   scripts/run_scenario.sh PARAMS.yaml [--duration S] [--bag DIR] [--mode lockstep|realtime]
 #                           [--no-controller] [--out DIR] [--network] [--startup-timeout S]
+#                           [--rt-priority P]
 #
 #   --duration S        run length in simulated seconds (default: the file's duration_s)
 #   --bag DIR           bag folder (must not exist; default: OUT/bag)
@@ -13,6 +14,9 @@
 #   --out DIR           output folder (default: runs/<scenario>_<UTC time>)
 #   --network           let DDS discovery leave this host (default: localhost only)
 #   --startup-timeout S how long the plant waits for its peers (default 30 s)
+#   --rt-priority P     run plant, guidance and controller under SCHED_FIFO priority P (1..99,
+#                       chrt -f; needs root or an rtprio limit): what a real-time run on a shared
+#                       machine needs for steady command latency (the recorder stays normal)
 #
 # DDS traffic stays on this host and on the file's ffr_plant_node.domain_id unless --network
 # is given. Ctrl-C (or SIGTERM) at any time stops the plant after its current tick, then the
@@ -25,9 +29,9 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${FFR_VENV:-$ROOT/.venv}"
 PY="$VENV/bin/python"
 
-usage() { sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,/^[^#]/{/^#/p}' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
-PARAMS=""; DURATION=""; BAG=""; MODE=""; CONTROLLER=1; OUT=""; NETWORK=0; STARTUP_TIMEOUT=30.0
+PARAMS=""; DURATION=""; BAG=""; MODE=""; CONTROLLER=1; OUT=""; NETWORK=0; STARTUP_TIMEOUT=30.0; RT_PRIORITY=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) DURATION="${2:?--duration needs seconds}"; shift 2 ;;
@@ -37,6 +41,7 @@ while [ $# -gt 0 ]; do
     --out) OUT="${2:?--out needs a folder}"; shift 2 ;;
     --network) NETWORK=1; shift ;;
     --startup-timeout) STARTUP_TIMEOUT="${2:?--startup-timeout needs seconds}"; shift 2 ;;
+    --rt-priority) RT_PRIORITY="${2:?--rt-priority needs a priority 1..99}"; shift 2 ;;
     -h|--help) usage ;;
     -*) echo "run_scenario.sh: unknown option $1" >&2; usage ;;
     *) [ -z "$PARAMS" ] || { echo "run_scenario.sh: one parameter file only (got $PARAMS and $1)" >&2; exit 2; }
@@ -46,6 +51,15 @@ done
 [ -n "$PARAMS" ] || usage
 [ -f "$PARAMS" ] || { echo "run_scenario.sh: parameter file $PARAMS not found" >&2; exit 2; }
 case "$MODE" in ''|lockstep|realtime) ;; *) echo "run_scenario.sh: --mode $MODE; allowed: lockstep, realtime" >&2; exit 2 ;; esac
+LOOP_PREFIX=()
+if [ -n "$RT_PRIORITY" ]; then
+  case "$RT_PRIORITY" in *[!0-9]*) RT_OK=0 ;; *) RT_OK=$([ "$RT_PRIORITY" -ge 1 ] && [ "$RT_PRIORITY" -le 99 ] && echo 1 || echo 0) ;; esac
+  [ "$RT_OK" = 1 ] || { echo "run_scenario.sh: --rt-priority $RT_PRIORITY; allowed: an integer 1..99" >&2; exit 2; }
+  chrt -f "$RT_PRIORITY" true 2>/dev/null || {
+    echo "run_scenario.sh: --rt-priority $RT_PRIORITY: SCHED_FIFO not permitted here (needs root, CAP_SYS_NICE or an rtprio limit in /etc/security/limits.conf)" >&2
+    exit 2; }
+  LOOP_PREFIX=(chrt -f "$RT_PRIORITY")
+fi
 [ -x "$VENV/bin/ffr_plant_node" ] || { echo "run_scenario.sh: $VENV/bin/ffr_plant_node missing; run make venv" >&2; exit 2; }
 
 NAME="$(basename "$PARAMS")"; NAME="${NAME%.*}"
@@ -121,14 +135,14 @@ fi
 # Guidance and controller answer only once their readers are matched (a sample published
 # before a reliable reader is matched never reaches it): reference -> controller + recorder,
 # torque -> plant + recorder, status -> recorder.
-start guidance "$VENV/bin/guidance_node" --ros-args --params-file "$RUN_PARAMS" \
+start guidance "${LOOP_PREFIX[@]}" "$VENV/bin/guidance_node" --ros-args --params-file "$RUN_PARAMS" \
   -p "wait_for_subscribers:=$((CONTROLLER + RECORD))"
 if [ "$CONTROLLER" = 1 ]; then
-  start controller "$VENV/bin/controller_node" --ros-args --params-file "$RUN_PARAMS" \
+  start controller "${LOOP_PREFIX[@]}" "$VENV/bin/controller_node" --ros-args --params-file "$RUN_PARAMS" \
     -p "wait_for_subscribers:=$((1 + 2 * RECORD))"
   SUBSCRIBERS=$((SUBSCRIBERS + 1))
 fi
-start plant "$VENV/bin/ffr_plant_node" --ros-args --params-file "$RUN_PARAMS" \
+start plant "${LOOP_PREFIX[@]}" "$VENV/bin/ffr_plant_node" --ros-args --params-file "$RUN_PARAMS" \
   -p "control_rate_hz:=$FFR_CONTROL_RATE_HZ" -p "report_path:=$OUT/plant_report.json" \
   -p "wait_for_subscribers:=$SUBSCRIBERS" -p wait_for_torque_publishers:=1 \
   -p "startup_timeout_s:=$STARTUP_TIMEOUT" "${PLANT_WAIT[@]}"
