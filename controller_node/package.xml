@@ -13,6 +13,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>ffr_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <!-- Topic contract, parameter declarations and the stop-signal handling are shared with the plant node. -->
   <exec_depend>ffr_plant_node</exec_depend>
   <!-- The physics, guidance and control live in the pure-Python library ffr (src/ of this
