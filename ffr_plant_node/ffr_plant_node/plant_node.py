@@ -4,6 +4,15 @@ The node holds no physics: it builds the plant with ``ffr.scenario_params`` from
 the scenario file and calls ``hub_state`` / ``advance`` / ``energy`` / ``panel_tips`` at each
 control tick, as the batch runner does.
 
+Sensors: as a HIL plant simulator it also emulates the hub sensors. The ``sensor_*`` keys of its
+section build an ``ffr.sensor_model.SensorModel`` (``ffr.controller_factory.build_sensor``,
+noise, bias, whole-tick delay), measured once per control tick; ``plant/state`` and
+``plant/imu`` carry the measured state, so guidance, controller and an external flight computer
+see what the batch loop's guidance and law see. With a sensor that is not ideal the true state
+goes out on ``plant/true_state`` too (same stamp and tick); with ideal sensors ``plant/state``
+is the truth and that topic is not published. The divergence check and everything physical use
+the true state.
+
 Timing modes (parameter ``mode``):
 
 - ``lockstep``: the plant owns simulated time. For control tick k it publishes ``/clock``
@@ -46,12 +55,13 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
-from ffr.controller_factory import ParameterError, control_period
+from ffr.controller_factory import ParameterError, build_sensor, control_period
 from ffr.scenario_params import FAULT_POLICIES, PLANT_KEYS, TIMING_MODES, build_plant, parse_plant_section
 from ffr_msgs.msg import Energy, PanelStates, PlantState
 from ffr_plant_node import contract, wire
 from ffr_plant_node.node_parameters import (
     QOS_DEPTH_SPEC,
+    SENSOR_SPECS,
     NodeParameterError,
     ParameterSpec,
     check_integer,
@@ -103,10 +113,13 @@ SECTION_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec('domain_id', 'ROS_DOMAIN_ID the run scripts use (read by scripts, not by the node)', 'an integer in [0, 232]'),
     ParameterSpec('record_bag', 'whether run_scenario.sh records a bag', 'true, false'),
     ParameterSpec('bag_dir', 'folder of the bag (empty: next to the run output)', 'a path'),
+    *SENSOR_SPECS,
     QOS_DEPTH_SPEC,
     topic_spec('clock_topic', contract.CLOCK_TOPIC, 'the simulated clock (lock-step)'),
-    topic_spec('imu_topic', contract.IMU_TOPIC, 'the hub IMU (sensor_msgs/Imu)'),
-    topic_spec('state_topic', contract.STATE_TOPIC, 'the hub state (ffr_msgs/PlantState)'),
+    topic_spec('imu_topic', contract.IMU_TOPIC, 'the hub IMU, measured (sensor_msgs/Imu)'),
+    topic_spec('state_topic', contract.STATE_TOPIC, 'the measured hub state (ffr_msgs/PlantState)'),
+    topic_spec('true_state_topic', contract.TRUE_STATE_TOPIC,
+               'the true hub state (ffr_msgs/PlantState), published only when the sensor model is not ideal'),
     topic_spec('panels_topic', contract.PANELS_TOPIC, 'the panel tip states'),
     topic_spec('energy_topic', contract.ENERGY_TOPIC, 'the energy balance'),
     topic_spec('applied_torque_topic', contract.APPLIED_TORQUE_TOPIC, 'the torque the plant applies'),
@@ -228,6 +241,9 @@ class PlantNode(Node):
             raise NodeParameterError(f'{NODE_NAME}.body_frame_id = {self.body_frame_id!r} is not allowed; allowed: a non-empty string')
         self.divergence_rate = np.deg2rad(self.config.divergence_rate_limit_deg_s)
         self.safety_limit = float(self.config.torque_safety_limit_nm)
+        # The emulated sensors: measured once per control tick in publish_loop_inputs.
+        self.sensor = build_sensor(section)
+        self.sensor_ideal = self.sensor.is_ideal
 
         self.get_logger().info(f'building the {self.config.plant} {self.config.model} plant')
         self.plant, self.model_report = build_plant(self.config)
@@ -245,6 +261,9 @@ class PlantNode(Node):
         self.energy_pub = self.create_publisher(Energy, topic['energy_topic'], qos)
         self.panels_pub = self.create_publisher(PanelStates, topic['panels_topic'], qos)
         self.applied_pub = self.create_publisher(Vector3Stamped, topic['applied_torque_topic'], qos)
+        # With ideal sensors plant/state is the truth: no copy of it (one DDS send per tick less).
+        self.true_state_pub = (None if self.sensor_ideal
+                               else self.create_publisher(PlantState, topic['true_state_topic'], qos))
         self.torque_topic = topic['torque_topic']
         self.commands: deque[tuple[bytes, float]] = deque()
         # Raw: the command's CDR bytes are unpacked by `wire` (see there why not a message object).
@@ -258,7 +277,10 @@ class PlantNode(Node):
             f'{self.mode} run of {self.config.duration_s:g} s: {self.n_ticks} control ticks of '
             f'{self.control_dt:g} s, {self.steps_per_tick} plant steps of {self.config.dt:g} s each; '
             f'fault policy {self.fault_policy}, lock-step timeout {self.lockstep_timeout_s:g} s, '
-            f'safety limit {self.safety_limit:g} N m')
+            f'safety limit {self.safety_limit:g} N m; sensors '
+            + ('ideal (plant/state is the true state)' if self.sensor_ideal else
+               f'modelled (delay {self.sensor.delay_ticks} ticks, seed {self.sensor.seed}): plant/state and '
+               f'plant/imu measured, the true state on {topic["true_state_topic"]}'))
 
     def warm_up(self) -> None:
         """Run one plant step and every state query on a copy of the plant, before tick 0.
@@ -286,22 +308,31 @@ class PlantNode(Node):
         self.clock_pub.publish(wire.clock(t_ns))
 
     def publish_loop_inputs(self, k: int, t_ns: int, state: HubState | None = None) -> tuple[np.ndarray, tuple]:
-        """Publish clock, state and IMU of tick k (what guidance and controller wait for).
+        """Publish clock, measured state and IMU of tick k (what guidance and controller wait for).
 
-        Returns the body rates and the energy and panel values of the same instant, for
-        ``publish_records``: the messages only the recorder reads are built and sent after the
-        controller has its inputs (in lock-step right away, in real time half a tick later, so
-        that the plant is back on its step schedule and takes the command as it arrives).
-        `state` is the plant's hub state when the caller has it already.
+        The sensor model measures the true state exactly once per call (once per control tick,
+        as in the batch loop); ``plant/state`` and ``plant/imu`` carry the measurement, and with
+        a sensor that is not ideal the true state follows on ``plant/true_state``. With ideal
+        sensors the measurement is the true state itself and nothing extra is done.
+
+        Returns the TRUE body rates (for the divergence check) and the energy and panel values of
+        the same instant, for ``publish_records``: the messages only the recorder reads are built
+        and sent after the controller has its inputs (in lock-step right away, in real time half
+        a tick later, so that the plant is back on its step schedule and takes the command as it
+        arrives). `state` is the plant's (true) hub state when the caller has it already.
         """
         if state is None:
             state = self.plant.hub_state()
+        measured = state if self.sensor_ideal else self.sensor.measure(state)
         self.publish_clock(t_ns)
         frame = self.body_frame_id
         self.state_pub.publish(wire.plant_state(
-            state.q_BN, state.omega_BN_B, state.omega_dot_BN_B, state.theta_pseudo, k, t_ns, frame))
+            measured.q_BN, measured.omega_BN_B, measured.omega_dot_BN_B, measured.theta_pseudo, k, t_ns, frame))
         self.published_wall[k] = time.monotonic()
-        self.imu_pub.publish(wire.imu(state.q_BN, state.omega_BN_B, t_ns, frame))
+        self.imu_pub.publish(wire.imu(measured.q_BN, measured.omega_BN_B, t_ns, frame))
+        if self.true_state_pub is not None:
+            self.true_state_pub.publish(wire.plant_state(
+                state.q_BN, state.omega_BN_B, state.omega_dot_BN_B, state.theta_pseudo, k, t_ns, frame))
         self.report.ticks_published += 1
         positions = getattr(self.plant, 'tip_positions', dict)()
         velocities = getattr(self.plant, 'tip_velocities', dict)()
@@ -449,11 +480,14 @@ class PlantNode(Node):
                 break
             deadline = start + (j + 1) * dt
             while True:
-                self._take_latest(now_ns, answered)
                 remaining = deadline - time.monotonic()
+                # Behind schedule (catching up after a stall) the spin still runs with a zero
+                # timeout: a command that arrived meanwhile is taken before the next tick is
+                # judged, instead of waiting in the executor and counting as a deadline miss.
+                executor.spin_once(timeout_sec=max(remaining, 0.0))
+                self._take_latest(now_ns, answered)
                 if remaining <= 0.0:
                     break
-                executor.spin_once(timeout_sec=remaining)
             if time.monotonic() - deadline > dt:
                 self.report.step_overruns += 1
             self.plant.advance(self.applied, dt)
@@ -507,6 +541,8 @@ class PlantNode(Node):
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
         publishers = (self.clock_pub, self.state_pub, self.imu_pub, self.energy_pub, self.panels_pub, self.applied_pub)
+        if self.true_state_pub is not None:
+            publishers += (self.true_state_pub,)
         if not contract.wait_for_acks(publishers, ACK_TIMEOUT_S):
             self.get_logger().warning(f'not every sample acknowledged by every reader within {ACK_TIMEOUT_S:g} s')
 
