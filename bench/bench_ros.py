@@ -10,7 +10,11 @@ private domain of this host), and writes bench/out/ros.json:
 - real-time mode (100 Hz control, 1 kHz plant) on the chaser scenario for 600 s (``--quick``:
   30 s): command round-trip latency (plant/state published -> controller/torque of that tick
   received by the plant) median and p99 (target p99 < 2 ms), deadline misses (target 0) and plant
-  step overruns.
+  step overruns; once with plant, guidance and controller under SCHED_FIFO 50
+  (``run_scenario.sh --rt-priority 50``, where this machine permits it) and once with normal
+  scheduling;
+- the platform's own floor: how late a 1 kHz loop that does nothing wakes up on this machine
+  under the same scheduling (bench/timer_jitter.py, 120 s; ``--quick``: 10 s).
 
 Usage: python bench/bench_ros.py [--quick]
 """
@@ -31,7 +35,7 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 
 from ffr.batch_runner import run_from_params  # noqa: E402
-from ffr_plant_node.processes import domain_id_for  # noqa: E402
+from ffr_plant_node.processes import domain_id_for, ros_environment  # noqa: E402
 
 CHASER = REPO / 'params' / 'chaser_sync_indi.yaml'
 STACK = REPO / 'params' / 'stack_detumbling_rate_p_rigid_hub.yaml'
@@ -85,12 +89,23 @@ def lockstep_case(name: str, source: Path, folder: Path) -> dict:
     }
 
 
-def realtime_case(duration: float, folder: Path) -> dict:
-    params = scenario_copy(CHASER, folder, domain_id_for('bench_realtime'), duration_s=duration)
-    ros = ros_run(params, folder / 'realtime_ros', '--mode', 'realtime')
+RT_PRIORITY = 50
+
+
+def fifo_permitted() -> bool:
+    """True when this process may start programs under SCHED_FIFO (root, CAP_SYS_NICE, rtprio)."""
+    return subprocess.run(['chrt', '-f', str(RT_PRIORITY), 'true'], capture_output=True).returncode == 0
+
+
+def realtime_case(duration: float, folder: Path, fifo: bool) -> dict:
+    name = 'realtime_fifo' if fifo else 'realtime_normal'
+    params = scenario_copy(CHASER, folder, domain_id_for(f'bench_{name}'), duration_s=duration)
+    extra = ('--rt-priority', str(RT_PRIORITY)) if fifo else ()
+    ros = ros_run(params, folder / name, '--mode', 'realtime', *extra)
     report = ros['report']
     return {
         'scenario': CHASER.name,
+        'scheduling': f'SCHED_FIFO {RT_PRIORITY} (plant, guidance, controller)' if fifo else 'normal',
         'sim_time_s': float(report['sim_time_s']),
         'loop_wall_s': float(report['wall_time_s']),
         'control_rate_hz': 1.0 / float(report['control_dt_s']),
@@ -102,6 +117,17 @@ def realtime_case(duration: float, folder: Path) -> dict:
         'step_overruns': report['step_overruns'],
         'rejected_commands': report['rejected_commands'],
     }
+
+
+def timer_jitter(seconds: float, fifo: bool) -> dict:
+    """bench/timer_jitter.py under the given scheduling: the platform's own wake-up lateness."""
+    prefix = ['chrt', '-f', str(RT_PRIORITY)] if fifo else []
+    env = ros_environment(domain_id_for('bench_jitter'))
+    done = subprocess.run([*prefix, sys.executable, str(HERE / 'timer_jitter.py'), str(seconds)],
+                          capture_output=True, text=True, env=env, check=True)
+    data = json.loads(done.stdout.strip().splitlines()[-1])
+    data['scheduling'] = f'SCHED_FIFO {RT_PRIORITY}' if fifo else 'normal'
+    return data
 
 
 def main() -> int:
@@ -120,8 +146,18 @@ def main() -> int:
         print(json.dumps(result['lockstep_chaser_sync_120s'], indent=2), flush=True)
         result['lockstep_stack_detumbling_600s'] = lockstep_case('stack', STACK, folder)
         print(json.dumps(result['lockstep_stack_detumbling_600s'], indent=2), flush=True)
-        result['realtime_chaser_sync'] = realtime_case(30.0 if args.quick else 600.0, folder)
-        print(json.dumps(result['realtime_chaser_sync'], indent=2), flush=True)
+        fifo = fifo_permitted()
+        duration = 30.0 if args.quick else 600.0
+        if fifo:
+            result['realtime_chaser_sync'] = realtime_case(duration, folder, fifo=True)
+            print(json.dumps(result['realtime_chaser_sync'], indent=2), flush=True)
+            result['timer_jitter_fifo'] = timer_jitter(10.0 if args.quick else 120.0, fifo=True)
+            print(json.dumps(result['timer_jitter_fifo'], indent=2), flush=True)
+        key = 'realtime_chaser_sync_normal_scheduling' if fifo else 'realtime_chaser_sync'
+        result[key] = realtime_case(duration, folder, fifo=False)
+        print(json.dumps(result[key], indent=2), flush=True)
+        result['timer_jitter_normal'] = timer_jitter(10.0 if args.quick else 120.0, fifo=False)
+        print(json.dumps(result['timer_jitter_normal'], indent=2), flush=True)
     result['load_average_at_end'] = os.getloadavg()
     chaser = result['lockstep_chaser_sync_120s']
     stack = result['lockstep_stack_detumbling_600s']
