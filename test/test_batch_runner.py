@@ -64,6 +64,9 @@ def _write(path: Path, parameters: dict) -> Path:
     ("control_rate_hz", 50.0),      # differs from controller_node.control_rate_hz (default 100)
     ("state_topic", ""),
     ("envisat_elements", 3),        # only for the stack
+    ("sensor_delay_ticks", 1.5),    # the sensor model is the plant's
+    ("sensor_rate_noise_std_deg_s", -0.01),
+    ("sensor_angle_bias_deg", [0.05, 0.0]),
 ])
 def test_bad_plant_value_is_refused_naming_parameter_value_and_allowed(key, value):
     """Each bad plant value raises a ParameterError whose message names ffr_plant_node.<key>,
@@ -94,6 +97,23 @@ def test_guidance_and_controller_sections_are_checked_too():
     parameters["controller_node"]["ros__parameters"]["law"] = "pid"
     with pytest.raises(ParameterError, match=r"controller_node\.law = 'pid'"):
         build_scenario(parameters)
+
+
+def test_sensor_model_is_built_from_the_plant_section_and_refused_in_the_controller_section():
+    """The plant emulates the sensors: the batch runner's sensor comes from ffr_plant_node.sensor_*;
+    the same key in controller_node stops the check, naming the key and where it belongs now."""
+    parameters = _chaser_sync(sensor_delay_ticks=2, sensor_rate_bias_deg_s=[0.1, 0.0, -0.1], sensor_seed=4)
+    sensor = build_scenario(parameters).control.sensor
+    assert (sensor.delay_ticks, sensor.seed, sensor.is_ideal) == (2, 4, False)
+    np.testing.assert_allclose(sensor.rate_bias, np.deg2rad([0.1, 0.0, -0.1]))
+    assert build_scenario(_chaser_sync()).control.sensor.is_ideal
+    parameters = _chaser_sync()
+    parameters["controller_node"]["ros__parameters"]["sensor_delay_ticks"] = 1
+    with pytest.raises(ParameterError) as info:
+        build_scenario(parameters)
+    message = str(info.value)
+    assert "controller_node.sensor_delay_ticks = 1" in message
+    assert "ffr_plant_node" in message and "allowed" in message
 
 
 def test_timing_and_ros_keys_are_accepted_and_kept():

@@ -348,12 +348,14 @@ def test_factory_defaults_build_rate_then_indi_at_100_hz():
 
 
 def test_factory_overrides_reach_the_objects():
-    """Explicit gains, limit, law, strategy and sensor values end up in the built objects."""
+    """Explicit gains, limit, law, strategy and sensor values end up in the built objects (the
+    sensor keys from the plant section: the plant emulates the sensors)."""
     system = build_control_system({
+        "ffr_plant_node": {"ros__parameters": {"model": "chaser", "sensor_delay_ticks": 2,
+                                               "sensor_rate_noise_std_deg_s": 0.001}},
         "guidance_node": {"profile": "reorientation", "commanded_pseudo_angles_deg": [10.0, 0.0, 0.0]},
         "controller_node": {"law": "pd", "strategy": "full_state", "pd_kp": [1.0, 2.0, 3.0],
                             "pd_feedforward": "none", "torque_limit_nm": [10.0, 25.0, 100.0],
-                            "sensor_delay_ticks": 2, "sensor_rate_noise_std_deg_s": 0.001,
                             "control_rate_hz": 50.0},
     })
     law = system.controller.full_state_law
@@ -376,7 +378,8 @@ def test_factory_overrides_reach_the_objects():
     ("controller_node", {"damping_ratio": 0.0}, "controller_node.damping_ratio = 0.0"),
     ("controller_node", {"switch_threshold_deg_s": 5.0}, "controller_node.return_threshold_deg_s"),
     ("controller_node", {"control_rate_hz": 300.0}, "controller_node.control_rate_hz = 300.0"),
-    ("controller_node", {"sensor_delay_ticks": 1.5}, "controller_node.sensor_delay_ticks = 1.5"),
+    ("ffr_plant_node", {"sensor_delay_ticks": 1.5}, "ffr_plant_node.sensor_delay_ticks = 1.5"),
+    ("ffr_plant_node", {"sensor_rate_bias_deg_s": [0.1, 0.2]}, "ffr_plant_node.sensor_rate_bias_deg_s = [0.1, 0.2]"),
     ("controller_node", {"reference_feedforward": "yes"}, "controller_node.reference_feedforward = 'yes'"),
     ("controller_node", {"model_inertia": [1.0, 2.0, -3.0]}, "controller_node.model_inertia"),
     ("controller_node", {"torque_limt_nm": 50.0}, "unknown parameter(s) torque_limt_nm"),
@@ -407,6 +410,26 @@ def test_guidance_factory_builds_every_profile():
         guidance = build_guidance({"profile": profile, **extra})
         guidance.observe(_state())
         assert guidance.reference(0.0).phase in ("synchronisation", "detumbling", "reorientation")
+
+
+@pytest.mark.parametrize("key, value", [
+    ("sensor_delay_ticks", 1), ("sensor_rate_noise_std_deg_s", 0.01), ("sensor_angle_bias_deg", [0.05, 0.0, 0.0]),
+    ("sensor_seed", 3),
+])
+def test_sensor_keys_in_the_controller_section_are_refused_naming_the_new_section(key, value):
+    """The sensor model moved to the plant: a sensor_* key left in controller_node stops the build
+    with a message naming the key, its value and the ffr_plant_node section (no silent ideal sensor),
+    wrapped in ros__parameters or bare, and also when the plant section is fine."""
+    for section in ({key: value}, {"ros__parameters": {"law": "pd", key: value}}):
+        with pytest.raises(ParameterError) as info:
+            build_control_system({"ffr_plant_node": {}, "guidance_node": {}, "controller_node": section})
+        message = str(info.value)
+        assert f"controller_node.{key} = {value!r}" in message
+        assert "ffr_plant_node" in message and "allowed" in message
+    with pytest.raises(ParameterError, match=f"controller_node.{key}"):
+        build_controller({key: value})
+    system = build_control_system({"ffr_plant_node": {key: value}, "controller_node": {}})
+    assert not system.sensor.is_ideal or key == "sensor_seed"
 
 
 def test_factory_accepts_declared_node_level_keys_only():

@@ -1,7 +1,9 @@
 """Build guidance, control law, saturation and sensor model from plain parameter dictionaries.
 
 The dictionaries are the ``guidance_node`` and ``controller_node`` sections of a ROS 2
-parameter file (either bare or wrapped in ``ros__parameters``); the batch runner and the ROS
+parameter file (either bare or wrapped in ``ros__parameters``), and for the sensor model the
+``ffr_plant_node`` section (the plant emulates the sensors, so the ROS plant node publishes the
+measured state and the batch loop measures where the plant would); the batch runner and the ROS
 nodes build the same objects from the same file. Every value is checked: a bad one raises
 ``ParameterError`` naming the parameter, its value and what is allowed, and so does a key
 that no component reads (a typo must not silently fall back to a default).
@@ -41,6 +43,8 @@ J_STACK = np.array([130521.0, 27282.0, 134251.0])  # kg m^2, Eq. (20)
 LAWS = ("pd", "ndi", "indi")
 STRATEGIES = ("rate_then_full_state", "full_state", "rate_only")
 ALWAYS_ALLOWED = frozenset({"use_sim_time"})
+#: The section whose ``sensor_*`` keys configure the sensor model (the plant emulates the sensors).
+SENSOR_SECTION = "ffr_plant_node"
 SATURATION_KEYS = frozenset({"torque_limit_nm"})
 SENSOR_KEYS = frozenset({
     "sensor_rate_noise_std_deg_s", "sensor_angle_noise_std_deg", "sensor_accel_noise_std_deg_s2",
@@ -57,7 +61,7 @@ CONTROLLER_KEYS = frozenset({
     "damping_ratio", "pd_kp", "pd_kd", "ndi_kp", "ndi_kd", "indi_kp", "indi_kd", "rate_kr",
     "pd_feedforward", "reference_feedforward", "switch_metric", "switch_threshold_deg_s",
     "return_threshold_deg_s",
-}) | SATURATION_KEYS | SENSOR_KEYS | TIMING_KEYS
+}) | SATURATION_KEYS | TIMING_KEYS
 
 
 class ParameterError(ValueError):
@@ -208,6 +212,29 @@ class _Reader:
             )
 
 
+def refuse_sensor_keys(params: dict[str, Any] | None, section: str = "controller_node") -> None:
+    """Refuse ``sensor_*`` keys in a section other than the plant's, saying where they belong now.
+
+    The sensor model was configured in the ``controller_node`` section before it moved to the
+    plant; a file written for that layout must fail loudly rather than run with ideal sensors.
+
+    Raises:
+        ParameterError: naming the first such key (and listing all of them) and ``ffr_plant_node``.
+    """
+    if not isinstance(params, dict):
+        return
+    if set(params) == {"ros__parameters"}:
+        params = params["ros__parameters"] or {}
+    moved = sorted(str(k) for k in params if isinstance(k, str) and k in SENSOR_KEYS)
+    if moved:
+        key = moved[0]
+        others = f" (also {', '.join(moved[1:])})" if len(moved) > 1 else ""
+        raise ParameterError(
+            f"{section}.{key} = {params[key]!r} is not allowed in {section}{others}: the sensor model belongs to "
+            f"the plant now (it publishes the measured state); allowed: the same key in the {SENSOR_SECTION} section"
+        )
+
+
 def build_guidance(params: dict[str, Any] | None, extra_allowed: Iterable[str] = ()) -> Guidance:
     """Guidance profile from the ``guidance_node`` parameters.
 
@@ -270,9 +297,11 @@ def build_controller(params: dict[str, Any] | None, extra_allowed: Iterable[str]
     rate_bandwidth_rad_s, damping_ratio, pd_kp, pd_kd, ndi_kp, ndi_kd, indi_kp, indi_kd, rate_kr
     (3 each, overriding the designed gains), pd_feedforward (none | reference),
     reference_feedforward (bool, NDI/INDI), switch_metric (max_abs | norm),
-    switch_threshold_deg_s, return_threshold_deg_s. Saturation, sensor and rate keys are read by
-    ``build_saturation``, ``build_sensor`` and ``control_period``.
+    switch_threshold_deg_s, return_threshold_deg_s. Saturation and rate keys are read by
+    ``build_saturation`` and ``control_period``. ``sensor_*`` keys are refused with a message
+    that they belong in the ``ffr_plant_node`` section (``refuse_sensor_keys``).
     """
+    refuse_sensor_keys(params)
     r = _Reader("controller_node", params, CONTROLLER_KEYS, extra_allowed)
     strategy = r.choice("strategy", "rate_then_full_state", STRATEGIES)
     law_name = r.choice("law", "indi", LAWS)
@@ -317,8 +346,12 @@ def build_saturation(params: dict[str, Any] | None) -> Saturation:
 
 
 def build_sensor(params: dict[str, Any] | None) -> SensorModel:
-    """Sensor model from the ``controller_node.sensor_*`` keys (all zero: ideal sensors)."""
-    r = _Reader("controller_node", params, CONTROLLER_KEYS)
+    """Sensor model from the ``ffr_plant_node.sensor_*`` keys (all zero or absent: ideal sensors).
+
+    ``params`` is the plant section; its other keys are checked by
+    ``ffr.scenario_params.parse_plant_section``, not here.
+    """
+    r = _Reader(SENSOR_SECTION, params, SENSOR_KEYS)
     return SensorModel(
         rate_noise_std=np.deg2rad(r.number("sensor_rate_noise_std_deg_s", 0.0, 0.0)),
         angle_noise_std=np.deg2rad(r.number("sensor_angle_noise_std_deg", 0.0, 0.0)),
@@ -365,8 +398,10 @@ def build_control_system(
 ) -> ControlSystem:
     """All four components and the control period from a parameter file's node sections.
 
-    ``parameters`` maps node names to their sections (``guidance_node``, ``controller_node``;
-    other nodes' sections are left alone). Each section may be bare or ``{ros__parameters: ...}``.
+    ``parameters`` maps node names to their sections: ``guidance_node``, ``controller_node``,
+    and ``ffr_plant_node`` for the sensor model (only its ``sensor_*`` keys are read here; the
+    rest of it is ``ffr.scenario_params``'s to check). Each section may be bare or
+    ``{ros__parameters: ...}``. A ``sensor_*`` key in the controller section is refused.
     ``extra_allowed`` names keys that the ROS nodes themselves read (topic names, QoS, ...) and
     that the unknown-key check must therefore accept in either section.
     """
@@ -374,10 +409,11 @@ def build_control_system(
         raise ParameterError(f"parameters must map node names to sections; got {parameters!r}")
     guidance_params = parameters.get("guidance_node")
     controller_params = parameters.get("controller_node")
+    sensor_params = parameters.get(SENSOR_SECTION)
     return ControlSystem(
         guidance=build_guidance(guidance_params, extra_allowed),
         controller=build_controller(controller_params, extra_allowed),
         saturation=build_saturation(controller_params),
-        sensor=build_sensor(controller_params),
+        sensor=build_sensor(sensor_params),
         control_dt=control_period(controller_params, plant_step),
     )

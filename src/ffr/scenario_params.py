@@ -4,8 +4,8 @@ A scenario is one ROS 2 parameter file (``node_name: {ros__parameters: {...}}``)
 sections of the three nodes: ``ffr_plant_node``, ``guidance_node`` and ``controller_node``. The
 batch runner and the ROS nodes read the same file. The guidance and controller sections are
 checked by ``ffr.controller_factory``; this module checks the plant section (model, hub,
-integrator, run length, success criterion, and the timing/ROS keys the plant node reads) and
-builds the plant.
+integrator, run length, success criterion, the sensor model the plant emulates, and the
+timing/ROS keys the plant node reads) and builds the plant.
 
 Every bad value raises ``ScenarioError`` (a ``ParameterError``) whose message names the
 parameter, its value and what is allowed.
@@ -21,7 +21,7 @@ import numpy as np
 import yaml
 
 from ffr.closed_loop import SettlingCriterion
-from ffr.controller_factory import ControlSystem, ParameterError, build_control_system
+from ffr.controller_factory import SENSOR_KEYS, ControlSystem, ParameterError, build_control_system, build_sensor
 from ffr.plant_interface import Plant
 
 PLANT_NODE = "ffr_plant_node"
@@ -46,7 +46,7 @@ PLANT_KEYS = frozenset({
     "control_rate_hz", "torque_safety_limit_nm", "divergence_rate_limit_deg_s",
     "settle_rate_tol_deg_s", "settle_angle_tol_deg", "settle_hold_s",
     "mode", "lockstep_timeout_s", "fault_policy", "domain_id", "record_bag", "bag_dir",
-}) | ROS_NODE_KEYS
+}) | SENSOR_KEYS | ROS_NODE_KEYS
 
 
 class ScenarioError(ParameterError):
@@ -193,7 +193,9 @@ def parse_plant_section(plant: dict[str, Any], controller: dict[str, Any] | None
     """Check the ``ffr_plant_node`` section and return it as a ``PlantConfig``.
 
     ``controller`` (the ``controller_node`` section) is used only to check that a
-    ``control_rate_hz`` given in the plant section agrees with the controller's.
+    ``control_rate_hz`` given in the plant section agrees with the controller's. The
+    ``sensor_*`` keys are checked with ``ffr.controller_factory.build_sensor`` (the sensor model
+    itself is built by ``build_sensor`` from this section, by the batch runner and the plant node).
     """
     p = dict(plant or {})
     controller = controller or {}
@@ -247,6 +249,11 @@ def parse_plant_section(plant: dict[str, Any], controller: dict[str, Any] | None
     if not isinstance(bag_dir, str):
         raise _refuse("bag_dir", bag_dir, "a directory path (string; empty: next to the run output)")
     ros["bag_dir"] = bag_dir
+
+    try:
+        build_sensor({key: p[key] for key in SENSOR_KEYS if key in p})
+    except ParameterError as error:
+        raise ScenarioError(str(error)) from None
 
     dt = _number(p, "dt", 1e-3, 0.0, 0.1)
     criterion = SettlingCriterion(
@@ -355,7 +362,8 @@ def build_scenario(parameters: dict[str, Any]) -> Scenario:
     sections = normalise_parameters(parameters)
     config = parse_plant_section(sections[PLANT_NODE], sections[CONTROLLER_NODE])
     control = build_control_system(
-        {GUIDANCE_NODE: sections[GUIDANCE_NODE], CONTROLLER_NODE: sections[CONTROLLER_NODE]},
+        {PLANT_NODE: sections[PLANT_NODE], GUIDANCE_NODE: sections[GUIDANCE_NODE],
+         CONTROLLER_NODE: sections[CONTROLLER_NODE]},
         plant_step=config.dt, extra_allowed=ros_extra_keys(sections),
     )
     ratio = config.duration_s / control.control_dt
