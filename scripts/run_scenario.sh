@@ -118,11 +118,13 @@ trap 'on_signal TERM' TERM
 cleanup() { for name in "${!PIDS[@]}"; do stop_process "$name"; done; }
 trap cleanup EXIT
 
-TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, guidance/reference, controller/torque, controller/status]"
-TYPES="[rosgraph_msgs/msg/Clock, ffr_msgs/msg/PlantState, sensor_msgs/msg/Imu, ffr_msgs/msg/Energy, ffr_msgs/msg/PanelStates, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/Reference, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/ControllerStatus]"
+TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, guidance/reference, controller/torque, controller/status, plant/true_state]"
+TYPES="[rosgraph_msgs/msg/Clock, ffr_msgs/msg/PlantState, sensor_msgs/msg/Imu, ffr_msgs/msg/Energy, ffr_msgs/msg/PanelStates, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/Reference, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/ControllerStatus, ffr_msgs/msg/PlantState]"
 # The recorder writes READY once each topic has a matched publisher; the plant starts tick 0 only
 # then, so nothing published by any node (ours or a flight computer) is missed by the bag.
-READY_TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, guidance/reference, controller/torque$([ "$CONTROLLER" = 1 ] && echo ', controller/status')]"
+# plant/true_state has a publisher only when the file's sensor model is not ideal (plant/state
+# is then the measurement); with ideal sensors nobody publishes it, so it is not waited for.
+READY_TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, guidance/reference, controller/torque$([ "$CONTROLLER" = 1 ] && echo ', controller/status')$([ "$FFR_SENSOR_IDEAL" = true ] || echo ', plant/true_state')]"
 READY="$OUT/logs/recorder.ready"
 SUBSCRIBERS=1  # guidance_node on plant/state
 PLANT_WAIT=()

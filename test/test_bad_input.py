@@ -159,6 +159,9 @@ def test_yaml_syntax_error_stops_the_run_at_start(tmp_path):
     ('controller_node', 'law', 'fuzzy', "controller_node.law = 'fuzzy' is not allowed"),
     ('ffr_plant_node', 'fault_policy', 'ignore', "ffr_plant_node.fault_policy = 'ignore' is not allowed"),
     ('guidance_node', 'profil', 'synchronisation', 'unknown parameter(s) profil'),
+    ('controller_node', 'sensor_delay_ticks', 1,
+     'controller_node.sensor_delay_ticks = 1 is not allowed in controller_node'),
+    ('ffr_plant_node', 'sensor_rate_noise_std_deg_s', -0.1, 'ffr_plant_node.sensor_rate_noise_std_deg_s = -0.1'),
 ])
 def test_bad_value_stops_the_run_at_start(tmp_path, section, key, value, expected):
     params = write_scenario(tmp_path / 'bad.yaml', domain_id_for('bad_value'), **{
@@ -173,6 +176,9 @@ def test_bad_value_stops_the_run_at_start(tmp_path, section, key, value, expecte
     ('ffr_plant_node', ['-p', 'duration_s:=-1.0'], 'ffr_plant_node.duration_s = -1.0 is not allowed'),
     ('ffr_plant_node', ['-p', 'duration_s:=0.015'], 'ffr_plant_node.duration_s = 0.015 is not allowed'),
     ('controller_node', ['-p', 'lwa:=indi'], 'controller_node has unknown parameter(s) lwa'),
+    ('controller_node', ['-p', 'sensor_delay_ticks:=1'],
+     'controller_node.sensor_delay_ticks = 1 is not allowed in controller_node'),
+    ('ffr_plant_node', ['-p', 'sensor_delay_ticks:=-1'], 'ffr_plant_node.sensor_delay_ticks = -1 is not allowed'),
     ('guidance_node', ['-p', 'target_rates_deg_s:=[1.0, 2.0]'], 'guidance_node.target_rates_deg_s = [1.0, 2.0]'),
 ])
 def test_node_refuses_bad_parameter_at_start(tmp_path, node, args, expected):

@@ -10,7 +10,9 @@ What must hold:
 - two lock-step runs of the same file record identical message payloads on every topic
   (compared as decoded messages: serialised padding bytes are not defined);
 - the bag holds every topic of the contract with one message per control tick (5 s at 100 Hz:
-  501 ticks, 0..500), tick stamps in steps of exactly 10 ms, no gaps;
+  501 ticks, 0..500), tick stamps in steps of exactly 10 ms, no gaps; with the default ideal
+  sensor plant/true_state (recorded, but published only for a sensor model that is not ideal)
+  stays empty and the summary takes the truth from plant/state;
 - summary.json of the ROS run has the batch runner's keys and the same settling figures.
 """
 from __future__ import annotations
@@ -80,6 +82,7 @@ def test_summary_has_batch_keys_and_figures(runs):
         assert ros[key] == batch[key], key
     assert ros['ros']['outcome'] == 'completed'
     assert ros['ros']['faults'] == {}
+    assert ros['bag_record']['truth_topic'] == '/plant/state'
     for name in ('rates.png', 'torques.png', 'tip_deflections.png', 'energies.png', 'angle_errors.png'):
         assert (runs['ros_a'] / name).stat().st_size > 0
 
@@ -103,7 +106,9 @@ def test_two_lockstep_runs_record_identical_payloads(runs):
 
 def test_bag_holds_every_topic_once_per_tick_without_gaps(runs):
     with open_bag_reader(runs['ros_a'] / 'bag') as reader:
-        assert reader.message_counts == {topic: TICKS for topic in TOPICS}
+        counts = dict(reader.message_counts)
+        assert counts.pop('/plant/true_state', 0) == 0  # ideal sensor: plant/state is the truth
+        assert counts == {topic: TICKS for topic in TOPICS}
         stamps: dict[str, list[int]] = {}
         ticks: dict[str, list[int]] = {}
         for message in reader.messages():

@@ -1,13 +1,15 @@
-"""ROS 2 node `controller_node`: attitude control law, sensor model and saturation of a scenario.
+"""ROS 2 node `controller_node`: attitude control law and saturation of a scenario.
 
-It builds the control law (PD / NDI / INDI with the rate-damping mode switch), the actuator
-saturation and the sensor model with ``ffr.controller_factory`` from its section of the scenario
-file. When both ``plant/state`` and ``guidance/reference`` of control tick k have arrived (in
-either order) it does what the batch loop does at that tick: measure the state through the
-sensor model, compute the command, saturate it, tell the law the applied torque, and publish
-the saturated torque on ``controller/torque`` (geometry_msgs/Vector3Stamped, frame of the state
-message, stamped with the tick's time) and ``controller/status``. It reacts to messages, never
-to timers, so it keeps the plant's pace in lock-step and in real time.
+It builds the control law (PD / NDI / INDI with the rate-damping mode switch) and the actuator
+saturation with ``ffr.controller_factory`` from its section of the scenario file. When both
+``plant/state`` and ``guidance/reference`` of control tick k have arrived (in either order) it
+does what the batch loop does at that tick: compute the command from the state it received,
+saturate it, tell the law the applied torque, and publish the saturated torque on
+``controller/torque`` (geometry_msgs/Vector3Stamped, frame of the state message, stamped with
+the tick's time) and ``controller/status``. The state is already the measured one: the plant
+node applies the scenario's sensor model (its ``sensor_*`` keys), so this node has none, and
+refuses ``sensor_*`` keys in its section. It reacts to messages, never to timers, so it keeps
+the plant's pace in lock-step and in real time.
 """
 from __future__ import annotations
 
@@ -18,7 +20,7 @@ from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
-from ffr.controller_factory import build_controller, build_saturation, build_sensor, control_period
+from ffr.controller_factory import build_controller, build_saturation, control_period, refuse_sensor_keys
 from ffr.scenario_params import ROS_NODE_KEYS
 from ffr_msgs.msg import ControllerStatus, PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
@@ -57,6 +59,9 @@ class ControllerNode(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
+        # A file written when the sensor model was the controller's: say where its keys belong
+        # now (declare would only call them unknown).
+        refuse_sensor_keys({name: p.value for name, p in self._parameter_overrides.items()}, NODE_NAME)
         values = declare(self, SPECS)
         log_configuration(self, values, SPECS)
         topics = {key for key in values if key.endswith('_topic')}
@@ -64,10 +69,8 @@ class ControllerNode(Node):
                    if k not in topics and k not in ROS_NODE_KEYS and k != 'wait_for_subscribers'}
         self.controller = build_controller(section)
         self.saturation = build_saturation(section)
-        self.sensor = build_sensor(section)
         self.control_dt = control_period(section)
         self.controller.reset()
-        self.sensor.reset()
         depth = check_integer(NODE_NAME, values, 'qos_depth', 1)
         qos = QoSProfile(history=contract.LOOP_QOS.history, depth=depth,
                          reliability=contract.LOOP_QOS.reliability, durability=contract.LOOP_QOS.durability)
@@ -87,7 +90,7 @@ class ControllerNode(Node):
         self.complete: list[tuple[wire.DecodedPlantState, wire.DecodedReference]] = []
         self.get_logger().info(
             f'controller {type(self.controller).__name__} (mode {getattr(self.controller, "mode", "")}), '
-            f'torque limit {self.saturation.limit.tolist()} N m, ideal sensor: {self.sensor.is_ideal}')
+            f'torque limit {self.saturation.limit.tolist()} N m')
 
     def _on_state(self, data: bytes) -> None:
         msg = self._decode(wire.decode_plant_state, data, 'plant state')
@@ -132,19 +135,18 @@ class ControllerNode(Node):
             # A repeated tick (a replay restarted): the law's memory belongs to a later tick.
             self.get_logger().warning(f'tick {tick} after tick {self.last_tick}: controller reset')
             self.controller.reset()
-            self.sensor.reset()
         self.last_tick = tick
-        measured = self.sensor.measure(contract.hub_state_of(state_msg))
+        state = contract.hub_state_of(state_msg)  # measured by the plant's sensor model
         ref = contract.reference_of(ref_msg)
         t_ns = state_msg.stamp_ns
-        command = np.asarray(self.controller.compute(measured, ref, t_ns / contract.NS_PER_S), dtype=float)
+        command = np.asarray(self.controller.compute(state, ref, t_ns / contract.NS_PER_S), dtype=float)
         applied, mask = self.saturation.apply(command)
         self.controller.record_applied(applied)
         frame = state_msg.frame_id
         self.torque_pub.publish(wire.vector3_stamped(applied, t_ns, frame))
         self.status_pub.publish(wire.controller_status(
-            getattr(self.controller, 'mode', ''), mask, measured.omega_BN_B - ref.omega_RN_R,
-            measured.theta_pseudo - ref.theta_R, command, tick, t_ns, frame))
+            getattr(self.controller, 'mode', ''), mask, state.omega_BN_B - ref.omega_RN_R,
+            state.theta_pseudo - ref.theta_R, command, tick, t_ns, frame))
         self.commands += 1
 
     def _forget_before(self, tick: int) -> None:

@@ -30,10 +30,13 @@ if TYPE_CHECKING:
     from ffr_plant_node.wire import DecodedPlantState, DecodedReference
 
 # Default topic names (relative: they resolve in the node's namespace and can be remapped
-# with `-r plant/imu:=/fc/imu`).
+# with `-r plant/imu:=/fc/imu`). plant/imu and plant/state carry the MEASURED hub state (the
+# plant applies the scenario's sensor model); plant/true_state carries the true one, and only
+# when the sensor model is not ideal (otherwise plant/state is the truth and nobody publishes it).
 CLOCK_TOPIC = '/clock'
 IMU_TOPIC = 'plant/imu'
 STATE_TOPIC = 'plant/state'
+TRUE_STATE_TOPIC = 'plant/true_state'
 PANELS_TOPIC = 'plant/panels'
 ENERGY_TOPIC = 'plant/energy'
 APPLIED_TORQUE_TOPIC = 'plant/applied_torque'
@@ -46,6 +49,7 @@ TOPIC_TYPES: dict[str, str] = {
     CLOCK_TOPIC: 'rosgraph_msgs/msg/Clock',
     IMU_TOPIC: 'sensor_msgs/msg/Imu',
     STATE_TOPIC: 'ffr_msgs/msg/PlantState',
+    TRUE_STATE_TOPIC: 'ffr_msgs/msg/PlantState',
     PANELS_TOPIC: 'ffr_msgs/msg/PanelStates',
     ENERGY_TOPIC: 'ffr_msgs/msg/Energy',
     APPLIED_TORQUE_TOPIC: 'geometry_msgs/msg/Vector3Stamped',

@@ -176,6 +176,12 @@ CONTROLLER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec('return_threshold_deg_s', 'rate error above which rate control returns, deg/s',
                   'a number > switch_threshold_deg_s'),
     ParameterSpec('torque_limit_nm', 'actuator torque limit per body axis, N m', 'a number > 0 or 3 (inf allowed)'),
+    ParameterSpec('control_rate_hz', 'control rate, Hz', 'a number > 0 whose period is a whole number of plant steps'),
+)
+
+# The sensor model's keys (ffr.controller_factory.SENSOR_KEYS), read by the plant node: the plant
+# emulates the sensors and publishes the measured state.
+SENSOR_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec('sensor_rate_noise_std_deg_s', 'rate sensor white noise, deg/s', 'a number >= 0'),
     ParameterSpec('sensor_angle_noise_std_deg', 'angle sensor white noise, deg', 'a number >= 0'),
     ParameterSpec('sensor_accel_noise_std_deg_s2', 'angular acceleration noise, deg/s^2', 'a number >= 0'),
@@ -183,7 +189,6 @@ CONTROLLER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec('sensor_angle_bias_deg', 'angle sensor bias, deg', 'a number or 3'),
     ParameterSpec('sensor_delay_ticks', 'sensor delay, whole control ticks', 'an integer >= 0'),
     ParameterSpec('sensor_seed', 'seed of the sensor noise generator', 'an integer >= 0'),
-    ParameterSpec('control_rate_hz', 'control rate, Hz', 'a number > 0 whose period is a whole number of plant steps'),
 )
 
 QOS_DEPTH_SPEC = ParameterSpec(

@@ -44,6 +44,8 @@ def check(params_path: Path) -> dict[str, Any]:
         'FFR_CONTROL_RATE_HZ': repr(1.0 / scenario.control.control_dt),
         'FFR_RECORD_BAG': 'true' if config.ros['record_bag'] else 'false',
         'FFR_BAG_DIR': config.ros['bag_dir'],
+        # false: the plant publishes plant/true_state (the sensor model alters plant/state)
+        'FFR_SENSOR_IDEAL': 'true' if scenario.control.sensor.is_ideal else 'false',
     }
 
 
@@ -91,9 +93,12 @@ def _stamp_ns(msg: Any) -> int:
 
 
 def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str, Any]]:
-    """The run in `bag` as a TimeSeries (one row per control tick that has a plant state).
+    """The run in `bag` as a TimeSeries (one row per control tick that has a true plant state).
 
-    Rows: ``plant/state`` (true hub state), ``guidance/reference``, ``controller/status``
+    The hub rows are the TRUE states, as in the batch runner's series and summary:
+    ``plant/true_state`` when the bag has messages on it (the plant publishes it when its sensor
+    model is not ideal, and ``plant/state`` is then the measurement), else ``plant/state``
+    (ideal sensors: the truth). Other rows: ``guidance/reference``, ``controller/status``
     (command before saturation, clip mask, mode; without a status topic, e.g. an external
     flight computer, the command is the applied torque and the mode ``external``),
     ``plant/applied_torque`` (what the plant held from that tick on: the last applied message
@@ -103,7 +108,8 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
     Raises:
         RunRecordError: the bag has no plant states, or a tick lacks its reference.
     """
-    topics = {'state': '/' + contract.STATE_TOPIC, 'reference': '/' + contract.REFERENCE_TOPIC,
+    topics = {'state': '/' + contract.STATE_TOPIC, 'true_state': '/' + contract.TRUE_STATE_TOPIC,
+              'reference': '/' + contract.REFERENCE_TOPIC,
               'status': '/' + contract.STATUS_TOPIC, 'applied': '/' + contract.APPLIED_TORQUE_TOPIC,
               'energy': '/' + contract.ENERGY_TOPIC, 'panels': '/' + contract.PANELS_TOPIC}
     collected: dict[str, list[Any]] = {key: [] for key in topics}
@@ -112,10 +118,12 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
         names = {topic: key for key, topic in present.items()}
         for message in reader.messages(list(present.values())):
             collected[names[message.topic]].append(message.message)
-    if not collected['state']:
+    truth = 'true_state' if collected['true_state'] else 'state'
+    if not collected[truth]:
         raise RunRecordError(f'bag {str(bag)!r} holds no {topics["state"]} messages')
     period_ns = contract.period_ns(control_dt)
-    states = {int(m.tick): m for m in collected['state']}
+    states = {int(m.tick): m for m in collected[truth]}
+    measured_ticks = {int(m.tick) for m in collected['state']}
     ticks = sorted(states)
     t0_ns = _stamp_ns(states[ticks[0]]) - ticks[0] * period_ns
     refs = _by_tick(collected['reference'], period_ns, t0_ns)
@@ -169,7 +177,9 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
         phase=np.array([r.phase for r in ref], dtype=str), energies=energy_series, tip_deflections=tips,
         control_dt=float(control_dt))
     gaps = [b for a, b in zip(ticks, ticks[1:]) if b != a + 1]
-    record = {'ticks': n, 'first_tick': ticks[0], 'last_tick': ticks[-1], 'tick_gaps': gaps,
+    record = {'truth_topic': topics[truth], 'ticks': n, 'first_tick': ticks[0], 'last_tick': ticks[-1],
+              'tick_gaps': gaps,
+              'ticks_without_state': sum(1 for k in ticks if k not in measured_ticks),
               'ticks_without_status': sum(1 for k in ticks if k not in status) if status else n,
               'ticks_without_energy': sum(1 for k in ticks if k not in energies),
               'ticks_without_panels': sum(1 for k in ticks if k not in panels)}
