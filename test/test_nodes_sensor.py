@@ -134,6 +134,12 @@ def test_imu_and_state_carry_the_measurement_and_true_state_the_truth(runs):
     difference = np.abs(imu_rates - true_rates)
     assert np.all(difference.max(axis=0) > np.deg2rad(0.005))
     np.testing.assert_allclose(np.mean(imu_rates - true_rates, axis=0)[0], np.deg2rad(0.02), atol=np.deg2rad(0.01))
+    # The IMU reports the model's white-noise variances on the diagonals of its covariances.
+    for m in imu[:3]:
+        np.testing.assert_allclose(np.reshape(m.angular_velocity_covariance, (3, 3)),
+                                   np.deg2rad(0.01) ** 2 * np.eye(3), rtol=1e-15, atol=0)
+        np.testing.assert_allclose(np.reshape(m.orientation_covariance, (3, 3)),
+                                   np.deg2rad(0.002) ** 2 * np.eye(3), rtol=1e-15, atol=0)
     # the summary's true rates are the plant/true_state ones
     ros = load_timeseries(runs['ros'] / 'timeseries.npz')
     np.testing.assert_array_equal(ros.omega, true_rates)

@@ -51,6 +51,11 @@ def test_encoders_give_the_messages_contract_builds(frame, t_ns, rng):
     assert deserialize_message(packed, PlantState) == contract.plant_state_msg(state, 42, t_ns, frame)
     assert deserialize_message(wire.imu(state.q_BN, state.omega_BN_B, t_ns, frame), Imu) == \
         contract.imu_msg(state, t_ns, frame)
+    noisy = deserialize_message(wire.imu(state.q_BN, state.omega_BN_B, t_ns, frame, 3e-6, 2e-8), Imu)
+    assert noisy == contract.imu_msg(state, t_ns, frame, 3e-6, 2e-8)
+    np.testing.assert_array_equal(np.reshape(noisy.orientation_covariance, (3, 3)), 3e-6 * np.eye(3))
+    np.testing.assert_array_equal(np.reshape(noisy.angular_velocity_covariance, (3, 3)), 2e-8 * np.eye(3))
+    assert noisy.linear_acceleration_covariance[0] == -1.0
     torque = rng.normal(size=3) * 100.0
     assert deserialize_message(wire.vector3_stamped(torque, t_ns, frame), Vector3Stamped) == \
         contract.torque_msg(torque, t_ns, frame)

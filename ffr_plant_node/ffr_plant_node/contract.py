@@ -173,18 +173,23 @@ def reference_of(decoded: DecodedReference) -> Reference:
                      q_RN=decoded.q_RN, omega_dot_RN_R=decoded.omega_dot_RN_R, phase=decoded.phase)
 
 
-def imu_msg(state: HubState, t_ns: int, frame_id: str) -> Imu:
+def imu_msg(state: HubState, t_ns: int, frame_id: str, angle_variance: float = 0.0,
+            rate_variance: float = 0.0) -> Imu:
     """sensor_msgs/Imu of the hub: attitude q_BN and body rates.
 
     No linear acceleration is modelled (the hub point is fixed): its covariance[0] is -1, the
-    REP-145 / sensor_msgs convention for "not provided". Attitude and rate covariances are 0
-    ("unknown").
+    REP-145 / sensor_msgs convention for "not provided". The attitude and rate covariances are
+    diagonal with the sensor model's white-noise variances (rad^2, (rad/s)^2; bias is not
+    noise); 0 with ideal sensors.
     """
     msg = Imu()
     msg.header.stamp = stamp_from_ns(t_ns)
     msg.header.frame_id = frame_id
     msg.orientation = quaternion(state.q_BN)
     msg.angular_velocity = vector3(state.omega_BN_B)
+    for i in (0, 4, 8):
+        msg.orientation_covariance[i] = float(angle_variance)
+        msg.angular_velocity_covariance[i] = float(rate_variance)
     msg.linear_acceleration_covariance[0] = -1.0
     return msg
 

@@ -329,7 +329,8 @@ class PlantNode(Node):
         self.state_pub.publish(wire.plant_state(
             measured.q_BN, measured.omega_BN_B, measured.omega_dot_BN_B, measured.theta_pseudo, k, t_ns, frame))
         self.published_wall[k] = time.monotonic()
-        self.imu_pub.publish(wire.imu(measured.q_BN, measured.omega_BN_B, t_ns, frame))
+        self.imu_pub.publish(wire.imu(measured.q_BN, measured.omega_BN_B, t_ns, frame,
+                                      self.sensor.angle_noise_std ** 2, self.sensor.rate_noise_std ** 2))
         if self.true_state_pub is not None:
             self.true_state_pub.publish(wire.plant_state(
                 state.q_BN, state.omega_BN_B, state.omega_dot_BN_B, state.theta_pseudo, k, t_ns, frame))

@@ -32,7 +32,7 @@ _PLAIN_CDR_IDS = {b'\x00\x00': '>', b'\x00\x01': '<'}
 _ENCAPSULATION_BYTES = 4
 
 # Imu.linear_acceleration_covariance[0] = -1: "not provided" (REP-145); see contract.imu_msg.
-_IMU_COVARIANCES = (0.0,) * 9, (0.0,) * 9, (-1.0,) + (0.0,) * 8
+_NO_LINEAR_ACCELERATION = (0.0, 0.0, 0.0, -1.0) + (0.0,) * 8
 
 
 class WireFormatError(ValueError):
@@ -117,12 +117,18 @@ def plant_state(q_BN: np.ndarray, omega_BN_B: np.ndarray, omega_dot_BN_B: np.nda
         *_floats(omega_BN_B), *_floats(omega_dot_BN_B), *_floats(theta_pseudo), *_floats(q_BN), int(tick))
 
 
-def imu(q_BN: np.ndarray, omega_BN_B: np.ndarray, t_ns: int, frame_id: str) -> bytes:
+def imu(q_BN: np.ndarray, omega_BN_B: np.ndarray, t_ns: int, frame_id: str,
+        angle_variance: float = 0.0, rate_variance: float = 0.0) -> bytes:
     """sensor_msgs/Imu of the hub (same fields as contract.imu_msg)."""
-    orientation_cov, rate_cov, accel_cov = _IMU_COVARIANCES
     return _header_doubles_struct(frame_id, 37).pack(
         _CDR_LE, *_stamp_args(t_ns), *_string_args(frame_id),
-        *_floats(q_BN), *orientation_cov, *_floats(omega_BN_B), *rate_cov, 0.0, 0.0, 0.0, *accel_cov)
+        *_floats(q_BN), *_diagonal3(angle_variance), *_floats(omega_BN_B), *_diagonal3(rate_variance),
+        *_NO_LINEAR_ACCELERATION)
+
+
+def _diagonal3(variance: float) -> tuple[float, ...]:
+    v = float(variance)
+    return (v, 0.0, 0.0, 0.0, v, 0.0, 0.0, 0.0, v)
 
 
 def vector3_stamped(vector: np.ndarray, t_ns: int, frame_id: str) -> bytes:
