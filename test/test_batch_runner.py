@@ -210,7 +210,7 @@ def test_flexible_and_rigid_chaser_agree_closely_but_not_exactly():
     assert a.summary["peak_tip_deflection_m"] > 0.0
 
 
-def test_run_that_diverges_is_stopped_reported_and_still_written(tmp_path):
+def test_run_that_diverges_is_stopped_reported_and_still_written(tmp_path, capsys):
     """The paper-faithful lumped stack has almost no inertia about y (the model's own report):
     a 25 N m y demand spins the hub past the divergence limit within the first control periods.
     The run stops, is not settled, says why, and its partial record is written."""
@@ -223,3 +223,13 @@ def test_run_that_diverges_is_stopped_reported_and_still_written(tmp_path):
     assert summary["inertia_report"]["model_inertia_kg_m2"][1] < 1e-3 * 27282.0
     series = load_timeseries(tmp_path / "out" / "timeseries.npz")
     assert 1 <= len(series.t) < 100 and series.omega.shape == (len(series.t), 3)
+    # The user was told why before the run, and the summary keeps it: only the y axis is short.
+    assert len(summary["warnings"]) == 1 and "about y" in summary["warnings"][0]
+    assert "warning: model inertia about y" in capsys.readouterr().err
+
+
+def test_rigid_hub_models_carry_no_inertia_warning():
+    from ffr.satellite_models import build, chaser_spec, inertia_warnings, stack_spec
+    assert inertia_warnings(build(stack_spec()).report) == []
+    assert inertia_warnings(build(chaser_spec(3)).report) == []
+    assert ["about y" in w for w in inertia_warnings(build(chaser_spec(3, hub_model="lumped")).report)] == [True]

@@ -56,6 +56,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
 from ffr.controller_factory import ParameterError, build_sensor, control_period
+from ffr.satellite_models import inertia_warnings
 from ffr.scenario_params import FAULT_POLICIES, PLANT_KEYS, TIMING_MODES, build_plant, parse_plant_section
 from ffr_msgs.msg import Energy, PanelStates, PlantState
 from ffr_plant_node import contract, wire
@@ -247,6 +248,8 @@ class PlantNode(Node):
 
         self.get_logger().info(f'building the {self.config.plant} {self.config.model} plant')
         self.plant, self.model_report = build_plant(self.config)
+        for warning in inertia_warnings(self.model_report):
+            self.get_logger().warning(warning)
         self.warm_up()
         self.t0_ns = contract.period_ns(float(self.plant.hub_state().t))
         self.period_ns = contract.period_ns(self.control_dt)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
+import sys
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -32,6 +33,7 @@ from ffr.attitude import attitude_error_vector
 from ffr.closed_loop import TimeSeries, run_closed_loop, summarise
 from ffr.guidance import Guidance, Reference
 from ffr.plant_interface import HubState, Plant
+from ffr.satellite_models import inertia_warnings
 from ffr.saturation import Saturation
 from ffr.scenario_params import Scenario, build_plant, build_scenario, load_parameter_file
 from ffr.simulation import IntegrationError
@@ -258,6 +260,7 @@ def execute(scenario: Scenario, plant: Plant | None = None) -> RunResult:
     summary["control_dt_s"] = control.control_dt
     summary["plant_dt_s"] = config.dt
     summary["inertia_report"] = report
+    summary["warnings"] = inertia_warnings(report)
     return RunResult(series=series, summary=summary)
 
 
@@ -331,6 +334,8 @@ def run_from_params(path: str | Path, out_dir: str | Path) -> dict[str, Any]:
     path = Path(path)
     parameters = load_parameter_file(path)
     summary = run_parameters(parameters, Path(out_dir), name=path.stem, params_path=path)
+    for warning in summary.get("warnings", []):
+        print(f"{path.stem}: warning: {warning}", file=sys.stderr)
     state = "settled" if summary["settled"] else "not settled"
     when = f" at {summary['settle_time_s']:.1f} s" if summary["settled"] else f" ({summary['note']})"
     print(f"{path.stem}: {state}{when}; peak torque {summary['peak_torque_nm']:.1f} N m, "

@@ -210,6 +210,34 @@ def build(spec: SatelliteSpec) -> SatelliteModel:
     return SatelliteModel(sys, spec, hub, tips, dirs, control, report)
 
 
+# A model whose inertia about an axis is below this fraction of the required one (Eq. 18 / 20)
+# is not the spacecraft the gains were designed for; the lumped hub about the panel axis is.
+INERTIA_WARNING_FRACTION = 0.5
+
+
+def inertia_warnings(report: dict) -> list[str]:
+    """Warnings for the axes on which a model's inertia falls far short of the required one.
+
+    ``report`` is ``SatelliteModel.report`` (``model_inertia_kg_m2`` against
+    ``required_inertia_kg_m2``, Eqs. 18 / 20). With the lumped hub (Eqs. 21-23) the point masses
+    sit on the panel axis and add nothing about it: the stack's inertia about y is 0.054 kg m^2
+    instead of 27282, and any controller tuned for the spacecraft drives that model unstable
+    within one control period (docs/scenarios.md).
+    """
+    model = report.get("model_inertia_kg_m2")
+    required = report.get("required_inertia_kg_m2")
+    if model is None or required is None:
+        return []
+    warnings = []
+    for axis, have, want in zip("xyz", model, required):
+        if have < INERTIA_WARNING_FRACTION * want:
+            warnings.append(
+                f"model inertia about {axis} is {have:.3g} kg m^2 against the required {want:.6g} kg m^2 "
+                f"({report.get('hub_model', '?')} hub): gains designed for the spacecraft will not stabilise this "
+                "model (docs/scenarios.md, lumped hub)")
+    return warnings
+
+
 def chaser_spec(elements: int = 1, hub_model: str = "rigid", inertia: str = "consistent",
                 omega0_deg_s=(0.0, 0.0, 0.0), E: float | None = None, panel_mass: float = 25.0,
                 direction=(0.0, 1.0, 0.0), modes: int = 0) -> SatelliteSpec:
