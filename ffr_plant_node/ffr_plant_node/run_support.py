@@ -24,6 +24,7 @@ from ffr.attitude import attitude_error_vector
 from ffr.batch_runner import RunResult, switch_time, write_outputs
 from ffr.closed_loop import TimeSeries, summarise
 from ffr.controller_factory import ParameterError
+from ffr.satellite_models import inertia_warnings
 from ffr.scenario_params import Scenario, build_scenario, load_parameter_file
 from ffr_plant_node import contract
 from ffr_plant_node.bag_io import BagReadError, open_bag_reader
@@ -225,6 +226,7 @@ def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, 
     summary['control_dt_s'] = control.control_dt
     summary['plant_dt_s'] = config.dt
     summary['inertia_report'] = plant_report.get('model', {})
+    summary['warnings'] = inertia_warnings(summary['inertia_report'])
     summary['ros'] = {key: value for key, value in plant_report.items() if key != 'model'}
     return summary
 

@@ -66,9 +66,12 @@ class RunningScenario:
 
     def __init__(self, params: Path, out: Path, *args: str) -> None:
         self.out = out
+        # SIGINT as on a terminal even when pytest itself runs as a background job (a shell
+        # starts those with SIGINT ignored, and bash cannot trap a signal ignored at its start).
         self.process = subprocess.Popen(
             [str(RUN_SCENARIO), str(params), '--out', str(out), *args], env=script_environment(),
-            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
     def pid_of(self, name: str, timeout: float = 30.0) -> int:
         """Process id of node `name` (plant, guidance, controller, recorder)."""
