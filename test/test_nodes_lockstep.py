@@ -21,11 +21,10 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
-from scenario_runs import plain, run_scenario, write_scenario  # noqa: E402
+from scenario_runs import assert_same_series, plain, run_scenario, write_scenario  # noqa: E402
 
 from ffr.batch_runner import load_timeseries, run_from_params  # noqa: E402
 from ffr_plant_node.bag_io import open_bag_reader  # noqa: E402
@@ -35,8 +34,6 @@ DURATION_S = 5.0
 TICKS = 501
 TOPICS = ('/clock', '/plant/state', '/plant/imu', '/plant/energy', '/plant/panels', '/plant/applied_torque',
           '/guidance/reference', '/controller/torque', '/controller/status')
-TRAJECTORY_FIELDS = ('omega', 'theta', 'q', 'omega_ref', 'theta_ref', 'q_ref', 'attitude_error', 'torque_cmd',
-                     'torque_applied')
 
 
 @pytest.fixture(scope='module')
@@ -57,19 +54,7 @@ def runs(tmp_path_factory):
 def test_ros_run_matches_batch_runner(runs):
     batch = load_timeseries(runs['batch'] / 'timeseries.npz')
     ros = load_timeseries(runs['ros_a'] / 'timeseries.npz')
-    assert ros.t.shape == batch.t.shape == (TICKS,)
-    np.testing.assert_allclose(ros.t, batch.t, rtol=0, atol=1e-9)
-    for name in TRAJECTORY_FIELDS:
-        np.testing.assert_allclose(getattr(ros, name), getattr(batch, name), rtol=0, atol=1e-9, err_msg=name)
-    assert list(ros.mode) == list(batch.mode)
-    assert list(ros.phase) == list(batch.phase)
-    np.testing.assert_array_equal(ros.saturated, batch.saturated)
-    assert set(ros.energies) == set(batch.energies)
-    for name in batch.energies:
-        np.testing.assert_allclose(ros.energies[name], batch.energies[name], rtol=0, atol=1e-9, err_msg=name)
-    assert set(ros.tip_deflections) == set(batch.tip_deflections)
-    for name in batch.tip_deflections:
-        np.testing.assert_allclose(ros.tip_deflections[name], batch.tip_deflections[name], rtol=0, atol=1e-9)
+    assert_same_series(ros, batch, TICKS)
 
 
 def test_summary_has_batch_keys_and_figures(runs):

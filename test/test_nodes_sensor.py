@@ -24,7 +24,7 @@ import pytest
 import yaml
 
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
-from scenario_runs import run_scenario  # noqa: E402
+from scenario_runs import assert_same_series, run_scenario  # noqa: E402
 
 from ffr.batch_runner import load_timeseries, run_from_params  # noqa: E402
 from ffr.scenario_params import build_scenario, load_parameter_file  # noqa: E402
@@ -39,8 +39,6 @@ SENSOR = {
     'sensor_accel_noise_std_deg_s2': 0.01, 'sensor_rate_bias_deg_s': [0.02, -0.01, 0.0],
     'sensor_angle_bias_deg': 0.05, 'sensor_delay_ticks': 1, 'sensor_seed': 7,
 }
-TRAJECTORY_FIELDS = ('omega', 'theta', 'q', 'omega_ref', 'theta_ref', 'q_ref', 'attitude_error', 'torque_cmd',
-                     'torque_applied')
 
 
 def _scenario(path: Path, domain_id: int) -> Path:
@@ -76,20 +74,10 @@ def runs(tmp_path_factory):
 def test_ros_run_matches_batch_runner_with_a_noisy_sensor(runs):
     batch = load_timeseries(runs['batch'] / 'timeseries.npz')
     ros = load_timeseries(runs['ros'] / 'timeseries.npz')
-    assert ros.t.shape == batch.t.shape == (TICKS,)
-    np.testing.assert_allclose(ros.t, batch.t, rtol=0, atol=1e-9)
-    for name in TRAJECTORY_FIELDS:
-        np.testing.assert_allclose(getattr(ros, name), getattr(batch, name), rtol=0, atol=1e-9, err_msg=name)
-    assert list(ros.mode) == list(batch.mode)
-    assert list(ros.phase) == list(batch.phase)
+    assert_same_series(ros, batch, TICKS)
     # the guidance latched its hold attitude within the run, and the law switched to full state
     assert 'attitude_hold' in set(batch.phase) and 'detumbling' in set(batch.phase)
     assert 'full_state' in set(batch.mode)
-    np.testing.assert_array_equal(ros.saturated, batch.saturated)
-    for name in batch.energies:
-        np.testing.assert_allclose(ros.energies[name], batch.energies[name], rtol=0, atol=1e-9, err_msg=name)
-    for name in batch.tip_deflections:
-        np.testing.assert_allclose(ros.tip_deflections[name], batch.tip_deflections[name], rtol=0, atol=1e-9)
 
     summary_b = json.loads((runs['batch'] / 'summary.json').read_text())
     summary_r = json.loads((runs['ros'] / 'summary.json').read_text())

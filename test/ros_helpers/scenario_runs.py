@@ -116,6 +116,28 @@ class RunningScenario:
         kill_leftovers(self.out)
 
 
+TRAJECTORY_FIELDS = ('omega', 'theta', 'q', 'omega_ref', 'theta_ref', 'q_ref', 'attitude_error', 'torque_cmd',
+                     'torque_applied')
+
+
+def assert_same_series(ros: Any, batch: Any, ticks: int, atol: float = 1e-9) -> None:
+    """A ROS run's TimeSeries equals the batch runner's: every tick, every series, to `atol`."""
+    assert ros.t.shape == batch.t.shape == (ticks,)
+    np.testing.assert_allclose(ros.t, batch.t, rtol=0, atol=atol)
+    for name in TRAJECTORY_FIELDS:
+        np.testing.assert_allclose(getattr(ros, name), getattr(batch, name), rtol=0, atol=atol, err_msg=name)
+    assert list(ros.mode) == list(batch.mode)
+    assert list(ros.phase) == list(batch.phase)
+    np.testing.assert_array_equal(ros.saturated, batch.saturated)
+    assert set(ros.energies) == set(batch.energies)
+    for name in batch.energies:
+        np.testing.assert_allclose(ros.energies[name], batch.energies[name], rtol=0, atol=atol, err_msg=name)
+    assert set(ros.tip_deflections) == set(batch.tip_deflections)
+    for name in batch.tip_deflections:
+        np.testing.assert_allclose(ros.tip_deflections[name], batch.tip_deflections[name], rtol=0, atol=atol,
+                                   err_msg=name)
+
+
 def plain(value: Any) -> Any:
     """A decoded rosbags message as nested tuples of plain values; NaN as the string 'nan' so that
     two NaN fields compare equal."""
