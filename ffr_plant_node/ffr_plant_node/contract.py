@@ -2,8 +2,14 @@
 
 Every node of the graph (plant, guidance, controller, replay) takes its names, QoS and the
 translation between ``ffr`` objects and ROS messages from here, so the two ends of a topic
-cannot disagree. Floats are always passed through ``float()``: with ROS_PYTHON_CHECK_FIELDS
-unset an ``int`` or ``numpy`` scalar in a float64 field is sent as garbage.
+cannot disagree.
+
+The ``*_msg`` builders below are the readable definition of what each field of a message
+holds. In the loop the nodes publish the same messages as bytes packed by ``wire`` (much
+cheaper than building message objects); ``test/test_wire_format.py`` checks that the packed
+bytes deserialize to exactly what these builders make. The builders pass floats through
+``float()``: with ROS_PYTHON_CHECK_FIELDS unset an ``int`` or ``numpy`` scalar in a float64 field
+is sent as garbage.
 """
 from __future__ import annotations
 
