@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import copy
 import json
-import signal
 import sys
 import time
 from collections import Counter, deque
@@ -46,12 +45,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
-from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
@@ -72,12 +68,10 @@ from ffr_plant_node.node_parameters import (
     log_configuration,
     topic_spec,
 )
-from ffr_plant_node.process_tuning import freeze_startup_objects
+from ffr_plant_node.node_process import StopFlag, run_node_process
 from ffr_plant_node.torque_check import FUTURE, MALFORMED, STALE, TorqueVerdict, check_torque
 
 if TYPE_CHECKING:
-    from types import FrameType
-
     from ffr.plant_interface import HubState
 
 NODE_NAME = 'ffr_plant_node'
@@ -147,20 +141,6 @@ COMMAND_LINE_SPECS: tuple[ParameterSpec, ...] = (
 SPIN_SLICE_S = 0.05
 # Longer than Fast DDS's reliable heartbeat period (3 s), after which lost samples are repaired.
 ACK_TIMEOUT_S = 5.0
-
-
-class StopFlag:
-    """Set by SIGINT, SIGTERM or SIGHUP; the run loop polls it and ends after the current tick."""
-
-    def __init__(self) -> None:
-        self.signal_name: str | None = None
-
-    def __call__(self, signum: int, frame: FrameType | None) -> None:
-        self.signal_name = signal.Signals(signum).name
-
-    def install(self) -> None:
-        for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-            signal.signal(signum, self)
 
 
 @dataclass
@@ -255,8 +235,7 @@ class PlantNode(Node):
         self.period_ns = contract.period_ns(self.control_dt)
         self.step_ns = contract.period_ns(self.config.dt)
 
-        qos = QoSProfile(history=contract.LOOP_QOS.history, depth=int(ros['qos_depth']),
-                         reliability=contract.LOOP_QOS.reliability, durability=contract.LOOP_QOS.durability)
+        qos = contract.loop_qos(ros['qos_depth'])
         topic = {key: check_topic(NODE_NAME, values, key) for key in values if key.endswith('_topic')}
         self.clock_pub = self.create_publisher(Clock, topic['clock_topic'], qos)
         self.state_pub = self.create_publisher(PlantState, topic['state_topic'], qos)
@@ -560,50 +539,37 @@ class PlantNode(Node):
         return data
 
 
+def run_plant(node: PlantNode, executor: EventsExecutor, stop: StopFlag) -> int:
+    """Wait for the peers, run the scenario in the node's timing mode, report; the exit code."""
+    wall_start = time.monotonic()
+    if not node.wait_for_peers(executor, stop):
+        node.report.outcome = 'stopped_by_signal' if stop.signal_name else 'startup_timeout'
+    else:
+        wall_start = time.monotonic()
+        if node.mode == 'lockstep':
+            node.run_lockstep(executor, stop)
+        else:
+            node.run_realtime(executor, stop)
+    node.report.wall_time_s = time.monotonic() - wall_start
+    node.linger(executor)
+    node.report.stop_signal = stop.signal_name or ''
+    data = node.write_report()
+    latency = data['command_latency']
+    node.get_logger().info(
+        f"outcome {data['outcome']}: {data['ticks_published']} ticks in {data['wall_time_s']:.2f} s wall, "
+        f"faults {data['faults']}, rejected {data['rejected_commands']}, deadline misses "
+        f"{data['deadline_misses']}, latency median {latency.get('median_ms', float('nan')):.3f} ms "
+        f"p99 {latency.get('p99_ms', float('nan')):.3f} ms")
+    if data['outcome'].startswith('fault_stop'):
+        return 3
+    if data['outcome'] == 'startup_timeout':
+        return 4
+    return 0
+
+
 def main(args: list[str] | None = None) -> int:
     """Console script ``ffr_plant_node``."""
-    stop = StopFlag()
-    stop.install()
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node: PlantNode | None = None
-    try:
-        try:
-            node = PlantNode()
-        except (ParameterError, NodeParameterError) as error:
-            print(f'{NODE_NAME}: {error}', file=sys.stderr)
-            return 2
-        executor = EventsExecutor()
-        executor.add_node(node)
-        freeze_startup_objects()
-        wall_start = time.monotonic()
-        if not node.wait_for_peers(executor, stop):
-            node.report.outcome = 'stopped_by_signal' if stop.signal_name else 'startup_timeout'
-        else:
-            wall_start = time.monotonic()
-            if node.mode == 'lockstep':
-                node.run_lockstep(executor, stop)
-            else:
-                node.run_realtime(executor, stop)
-        node.report.wall_time_s = time.monotonic() - wall_start
-        node.linger(executor)
-        node.report.stop_signal = stop.signal_name or ''
-        data = node.write_report()
-        latency = data['command_latency']
-        node.get_logger().info(
-            f"outcome {data['outcome']}: {data['ticks_published']} ticks in {data['wall_time_s']:.2f} s wall, "
-            f"faults {data['faults']}, rejected {data['rejected_commands']}, deadline misses "
-            f"{data['deadline_misses']}, latency median {latency.get('median_ms', float('nan')):.3f} ms "
-            f"p99 {latency.get('p99_ms', float('nan')):.3f} ms")
-        if data['outcome'].startswith('fault_stop'):
-            return 3
-        if data['outcome'] == 'startup_timeout':
-            return 4
-        return 0
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-
+    return run_node_process(PlantNode, NODE_NAME, args, (ParameterError, NodeParameterError), run_plant)
 
 if __name__ == '__main__':
     sys.exit(main())

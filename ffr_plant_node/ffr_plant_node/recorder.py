@@ -26,7 +26,6 @@ way out. A topic whose type cannot be resolved is logged and left out; the other
 from __future__ import annotations
 
 import importlib
-import signal
 import struct
 import sys
 import time
@@ -40,17 +39,14 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys.base import Nodetype
 
 from ffr_plant_node.bag_io import MessageTypeError, bench_typestore, ensure_msgtype
-from ffr_plant_node.process_tuning import freeze_startup_objects
+from ffr_plant_node.node_process import StopFlag, run_node_process
 
 if TYPE_CHECKING:
-    from types import FrameType
-
     from rosbags.interfaces import Connection
     from rosbags.typesys.store import Typestore
 
@@ -339,20 +335,6 @@ def _import_message_class(msgtype: str) -> type:
             f'message type {msgtype!r} has no importable Python class ({error})') from error
 
 
-class StopFlag:
-    """Set by SIGINT, SIGTERM or SIGHUP; the spin loop polls it."""
-
-    def __init__(self) -> None:
-        self.signal_name: str | None = None
-
-    def __call__(self, signum: int, frame: FrameType | None) -> None:
-        self.signal_name = signal.Signals(signum).name
-
-    def install(self) -> None:
-        for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-            signal.signal(signum, self)
-
-
 def spin_until_stopped(node: RecorderNode, executor: EventsExecutor, stop: StopFlag) -> None:
     """Spin in short slices (the EventsExecutor's untimed spin hangs) until a stop signal."""
     next_discovery = 0.0
@@ -384,33 +366,19 @@ def drain(node: RecorderNode, executor: EventsExecutor) -> None:
         empty_spins = empty_spins + 1 if node.messages_received == before else 0
 
 
+def record(node: RecorderNode, executor: EventsExecutor, stop: StopFlag) -> int:
+    """Record until a stop signal, then take what is still in flight (the bag closes on the way out)."""
+    spin_until_stopped(node, executor, stop)
+    drain(node, executor)
+    if stop.signal_name is not None:
+        node.get_logger().info(f'stopping on {stop.signal_name}')
+    return 0
+
+
 def main(args: list[str] | None = None) -> int:
     """Console script ``ffr_recorder``: record until a signal, then close the bag."""
-    stop = StopFlag()
-    stop.install()
-    # Our own handlers, not rclpy's: rclpy's would shut the context down before the drain.
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node: RecorderNode | None = None
-    try:
-        try:
-            node = RecorderNode()
-        except (RecorderError, MessageTypeError) as error:
-            print(f'ffr_recorder: {error}', file=sys.stderr)
-            return 2
-        executor = EventsExecutor()
-        executor.add_node(node)
-        freeze_startup_objects()
-        spin_until_stopped(node, executor, stop)
-        drain(node, executor)
-        if stop.signal_name is not None:
-            node.get_logger().info(f'stopping on {stop.signal_name}')
-        return 0
-    finally:
-        if node is not None:
-            node.close_bag()
-            node.destroy_node()
-        rclpy.try_shutdown()
-
+    return run_node_process(RecorderNode, 'ffr_recorder', args, (RecorderError, MessageTypeError), record,
+                            before_destroy=RecorderNode.close_bag)
 
 if __name__ == '__main__':
     sys.exit(main())

@@ -1,0 +1,66 @@
+"""The life of one node process: signals, rclpy, the node, its executor, and a clean way out."""
+from __future__ import annotations
+
+import signal
+import sys
+from typing import TYPE_CHECKING, Callable
+
+import rclpy
+from rclpy.experimental import EventsExecutor
+from rclpy.signals import SignalHandlerOptions
+
+from ffr_plant_node.process_tuning import freeze_startup_objects
+
+if TYPE_CHECKING:
+    from types import FrameType
+
+    from rclpy.node import Node
+
+
+class StopFlag:
+    """Set by SIGINT, SIGTERM or SIGHUP; the node's loop polls it and ends at its next check."""
+
+    def __init__(self) -> None:
+        self.signal_name: str | None = None
+
+    def __call__(self, signum: int, frame: FrameType | None) -> None:
+        self.signal_name = signal.Signals(signum).name
+
+    def install(self) -> None:
+        for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            signal.signal(signum, self)
+
+
+def run_node_process(make_node: Callable[[], Node], node_name: str, args: list[str] | None,
+                     refused: tuple[type[Exception], ...],
+                     body: Callable[[Node, EventsExecutor, StopFlag], int],
+                     before_destroy: Callable[[Node], None] | None = None) -> int:
+    """Build the node, run ``body(node, executor, stop)`` and return its exit code.
+
+    The signal handlers are ours, not rclpy's (rclpy's would shut the context down before the
+    node has drained, acknowledged or closed what it must). A construction error of a type in
+    ``refused`` (a bad parameter) is printed naming the node and gives exit code 2. The
+    EventsExecutor is the one every node spins (``spin_once`` with a timeout; its untimed spin
+    hangs in this rclpy build). On every way out ``before_destroy(node)`` runs (the recorder
+    closes its bag there), then the node is destroyed and rclpy shut down.
+    """
+    stop = StopFlag()
+    stop.install()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        try:
+            node = make_node()
+        except refused as error:
+            print(f'{node_name}: {error}', file=sys.stderr)
+            return 2
+        executor = EventsExecutor()
+        executor.add_node(node)
+        freeze_startup_objects()
+        return body(node, executor, stop)
+    finally:
+        if node is not None:
+            if before_destroy is not None:
+                before_destroy(node)
+            node.destroy_node()
+        rclpy.try_shutdown()
