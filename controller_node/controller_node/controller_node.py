@@ -18,10 +18,8 @@ import sys
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
 
 from ffr.controller_factory import build_controller, build_saturation, control_period, refuse_sensor_keys
-from ffr.scenario_params import ROS_NODE_KEYS
 from ffr_msgs.msg import ControllerStatus, PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
 from ffr_plant_node import contract, wire
@@ -32,6 +30,7 @@ from ffr_plant_node.node_parameters import (
     check_integer,
     check_topic,
     declare,
+    library_section,
     log_configuration,
     topic_spec,
 )
@@ -64,16 +63,12 @@ class ControllerNode(Node):
         refuse_sensor_keys({name: p.value for name, p in self._parameter_overrides.items()}, NODE_NAME)
         values = declare(self, SPECS)
         log_configuration(self, values, SPECS)
-        topics = {key for key in values if key.endswith('_topic')}
-        section = {k: v for k, v in values.items()
-                   if k not in topics and k not in ROS_NODE_KEYS and k != 'wait_for_subscribers'}
+        section = library_section(values)
         self.controller = build_controller(section)
         self.saturation = build_saturation(section)
         self.control_dt = control_period(section)
         self.controller.reset()
-        depth = check_integer(NODE_NAME, values, 'qos_depth', 1)
-        qos = QoSProfile(history=contract.LOOP_QOS.history, depth=depth,
-                         reliability=contract.LOOP_QOS.reliability, durability=contract.LOOP_QOS.durability)
+        qos = contract.loop_qos(check_integer(NODE_NAME, values, 'qos_depth', 1))
         self.torque_pub = self.create_publisher(Vector3Stamped, check_topic(NODE_NAME, values, 'torque_topic'), qos)
         self.status_pub = self.create_publisher(ControllerStatus, check_topic(NODE_NAME, values, 'status_topic'), qos)
         # Raw bytes in and out, unpacked and packed by `wire` (see there why not message objects).

@@ -78,6 +78,14 @@ LOOP_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1000,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
+
+
+def loop_qos(depth: int) -> QoSProfile:
+    """LOOP_QOS with the keep-last depth a node was given (its ``qos_depth`` parameter)."""
+    return QoSProfile(history=LOOP_QOS.history, depth=int(depth), reliability=LOOP_QOS.reliability,
+                      durability=LOOP_QOS.durability)
+
+
 # /clock: same reliable profile (rclpy's own /clock subscription is best effort, compatible).
 CLOCK_QOS = LOOP_QOS
 

@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING, Any
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.parameter import Parameter
 
+from ffr.scenario_params import ROS_NODE_KEYS
+
 if TYPE_CHECKING:
     from collections.abc import Iterable
 
@@ -193,3 +195,10 @@ SENSOR_SPECS: tuple[ParameterSpec, ...] = (
 
 QOS_DEPTH_SPEC = ParameterSpec(
     'qos_depth', 'keep-last depth of every publisher and subscription of the node', 'an integer >= 1', 1000)
+
+
+def library_section(values: dict[str, Any]) -> dict[str, Any]:
+    """The declared values that ``ffr``'s builders read: without topic names, the ROS-only keys
+    (``ffr.scenario_params.ROS_NODE_KEYS``) and ``wait_for_subscribers``."""
+    return {key: value for key, value in values.items()
+            if not key.endswith('_topic') and key not in ROS_NODE_KEYS and key != 'wait_for_subscribers'}

@@ -12,10 +12,8 @@ from __future__ import annotations
 import sys
 
 from rclpy.node import Node
-from rclpy.qos import QoSProfile
 
 from ffr.controller_factory import build_guidance
-from ffr.scenario_params import ROS_NODE_KEYS
 from ffr_msgs.msg import PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
 from ffr_plant_node import contract, wire
@@ -26,6 +24,7 @@ from ffr_plant_node.node_parameters import (
     check_integer,
     check_topic,
     declare,
+    library_section,
     log_configuration,
     topic_spec,
 )
@@ -49,14 +48,10 @@ class GuidanceNode(Node):
         super().__init__(NODE_NAME)
         values = declare(self, SPECS)
         log_configuration(self, values, SPECS)
-        topics = {key for key in values if key.endswith('_topic')}
-        section = {k: v for k, v in values.items()
-                   if k not in topics and k not in ROS_NODE_KEYS and k != 'wait_for_subscribers'}
+        section = library_section(values)
         self.guidance = build_guidance(section)
         self.guidance.reset()
-        depth = check_integer(NODE_NAME, values, 'qos_depth', 1)
-        qos = QoSProfile(history=contract.LOOP_QOS.history, depth=depth,
-                         reliability=contract.LOOP_QOS.reliability, durability=contract.LOOP_QOS.durability)
+        qos = contract.loop_qos(check_integer(NODE_NAME, values, 'qos_depth', 1))
         self.reference_pub = self.create_publisher(
             ReferenceMsg, check_topic(NODE_NAME, values, 'reference_topic'), qos)
         # Raw bytes in and out, unpacked and packed by `wire` (see there why not message objects).
