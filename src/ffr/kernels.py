@@ -212,6 +212,23 @@ def _body_b(C, x, nodes, nn, a, k, Jw, B):
         B[6 * nn + i, 6 * nn + i] = 1.0
 
 
+@njit(cache=True, inline="always")
+def _add_congruence(A, B, coeff, idx, D, T1, S):
+    """S[idx, idx] += coeff * B^T A B for a body's D x D local matrix A (T1: D x D scratch)."""
+    for i in range(D):
+        for j in range(D):
+            acc_m = 0.0
+            for q in range(D):
+                acc_m += A[i, q] * B[q, j]
+            T1[i, j] = acc_m
+    for i in range(D):
+        for j in range(D):
+            acc_m = 0.0
+            for q in range(D):
+                acc_m += B[q, i] * T1[q, j]
+            S[idx[i], idx[j]] += coeff * acc_m
+
+
 @njit(cache=True)
 def _rot_blocks(C, v, out, nblk, k, transpose):
     """out = Rb^T v (transpose) or Rb v: rotate each 3-block by C, copy the modal tail."""
@@ -299,33 +316,10 @@ def assemble(x, R, eta, w, acc, dofs, n_node_slots,
             _body_forces(C, x, nodes, nn, a, k, t2, Jw, idx, r_int)
         if want_matrix:
             _body_b(C, x, nodes, nn, a, k, Jw, B)
-            # KB = B^T K B (and B^T D B) in local indices
-            for i in range(D):
-                for j in range(D):
-                    acc_m = 0.0
-                    for q in range(D):
-                        acc_m += Kb[i, q] * B[q, j]
-                    T1[i, j] = acc_m
-            for i in range(D):
-                for j in range(D):
-                    acc_m = 0.0
-                    for q in range(D):
-                        acc_m += B[q, i] * T1[q, j]
-                    S[idx[i], idx[j]] += ck * acc_m
+            # B^T K B (and B^T D B) in local indices
+            _add_congruence(Kb, B, ck, idx, D, T1, S)
             if eb_damped[b]:
-                Db = eb_D[b]
-                for i in range(D):
-                    for j in range(D):
-                        acc_m = 0.0
-                        for q in range(D):
-                            acc_m += Db[i, q] * B[q, j]
-                        T1[i, j] = acc_m
-                for i in range(D):
-                    for j in range(D):
-                        acc_m = 0.0
-                        for q in range(D):
-                            acc_m += B[q, i] * T1[q, j]
-                        S[idx[i], idx[j]] += cc * acc_m
+                _add_congruence(eb_D[b], B, cc, idx, D, T1, S)
             # geometric part: force directions turn with the frame (dC/dpsi_a), moment arms change;
             # the derivative of Jl^-1 is neglected (second order in the local rotations)
             fx = np.empty(3)
