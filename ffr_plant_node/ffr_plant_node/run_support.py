@@ -14,14 +14,13 @@ import json
 import math
 import shlex
 import sys
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ffr.attitude import attitude_error_vector
-from ffr.batch_runner import RunResult, switch_time, write_outputs
+from ffr.batch_runner import RunResult, scenario_keys, switch_time, write_outputs
 from ffr.closed_loop import TimeSeries, summarise
 from ffr.controller_factory import ParameterError
 from ffr.satellite_models import inertia_warnings
@@ -192,10 +191,9 @@ def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, 
 
     The settling figures come from ``ffr.closed_loop.summarise`` and the switch time from
     ``ffr.batch_runner.switch_time``; the scenario keys are those ``ffr.batch_runner.execute``
-    adds, taken from the same parsed scenario.
+    adds (``ffr.batch_runner.scenario_keys``), taken from the same parsed scenario.
     """
     config = scenario.plant_config
-    control = scenario.control
     series.wall_time_s = float(plant_report.get('wall_time_s', 0.0))
     summary = summarise(series, config.criterion)
     outcome = str(plant_report.get('outcome', 'completed'))
@@ -213,18 +211,10 @@ def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, 
         summary['stop_time_s'] = float(series.t[-1])
     summary['stopped_early'] = bool(failure)
     summary['failure'] = failure
-    summary['duration_s'] = config.duration_s
     summary['switch_time_s'] = switch_time(series)
     summary['peak_rate_deg_s'] = math.degrees(float(np.max(np.abs(series.omega))))
     summary['safety_clip_ticks'] = int(plant_report.get('clipped_ticks', 0))
-    summary['criterion'] = asdict(config.criterion)
-    summary['model'] = config.model
-    summary['plant'] = config.plant
-    summary['hub_model'] = config.hub_model
-    summary['initial_rates_deg_s'] = list(config.initial_rates_deg_s)
-    summary['torque_limit_nm'] = np.asarray(control.saturation.limit, dtype=float).tolist()
-    summary['control_dt_s'] = control.control_dt
-    summary['plant_dt_s'] = config.dt
+    summary.update(scenario_keys(scenario))
     summary['inertia_report'] = plant_report.get('model', {})
     summary['warnings'] = inertia_warnings(summary['inertia_report'])
     summary['ros'] = {key: value for key, value in plant_report.items() if key != 'model'}

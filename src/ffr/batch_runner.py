@@ -202,6 +202,23 @@ def switch_time(series: TimeSeries) -> float:
     return float("nan")
 
 
+def scenario_keys(scenario: Scenario) -> dict[str, Any]:
+    """The summary keys that describe the scenario itself (the same for a batch and a ROS run)."""
+    config = scenario.plant_config
+    control = scenario.control
+    return {
+        "duration_s": config.duration_s,
+        "criterion": asdict(config.criterion),
+        "model": config.model,
+        "plant": config.plant,
+        "hub_model": config.hub_model,
+        "initial_rates_deg_s": list(config.initial_rates_deg_s),
+        "torque_limit_nm": np.asarray(control.saturation.limit, dtype=float).tolist(),
+        "control_dt_s": control.control_dt,
+        "plant_dt_s": config.dt,
+    }
+
+
 def execute(scenario: Scenario, plant: Plant | None = None) -> RunResult:
     """Run a built scenario in closed loop and summarise it.
 
@@ -243,7 +260,6 @@ def execute(scenario: Scenario, plant: Plant | None = None) -> RunResult:
         summary["sim_time_s"] = t_stop - (float(series.t[0]) if len(series.t) else 0.0)
     summary["stopped_early"] = bool(failure)
     summary["failure"] = failure_kind
-    summary["duration_s"] = config.duration_s
     summary["switch_time_s"] = switch_time(series)
     peak_rate = float(np.max(np.abs(series.omega))) if len(series.t) else 0.0
     if np.all(np.isfinite(guarded.stop_rate)):
@@ -251,14 +267,7 @@ def execute(scenario: Scenario, plant: Plant | None = None) -> RunResult:
     summary["peak_rate_deg_s"] = math.degrees(peak_rate)
     summary["safety_clip_ticks"] = guarded.safety_clips
     summary["build_wall_time_s"] = build_wall
-    summary["criterion"] = asdict(config.criterion)
-    summary["model"] = config.model
-    summary["plant"] = config.plant
-    summary["hub_model"] = config.hub_model
-    summary["initial_rates_deg_s"] = list(config.initial_rates_deg_s)
-    summary["torque_limit_nm"] = np.asarray(control.saturation.limit, dtype=float).tolist()
-    summary["control_dt_s"] = control.control_dt
-    summary["plant_dt_s"] = config.dt
+    summary.update(scenario_keys(scenario))
     summary["inertia_report"] = report
     summary["warnings"] = inertia_warnings(report)
     return RunResult(series=series, summary=summary)
