@@ -133,8 +133,10 @@ def test_signal_mid_run_leaves_a_finalised_bag(tmp_path, signum, code):
     assert (tmp_path / 'run' / 'bag' / 'metadata.yaml').is_file()
     applied, n_states, counts = _applied_and_states(tmp_path / 'run' / 'bag')
     assert 10 < n_states < 6001
-    for topic in ('/clock', '/plant/imu', '/plant/energy', '/plant/panels', '/guidance/reference'):
+    for topic in ('/clock', '/plant/imu', '/plant/energy', '/plant/panels'):
         assert counts[topic] == n_states, topic
+    # the guidance previews each next tick's reference: the one of the tick the stop cut off may be in
+    assert n_states <= counts['/guidance/reference'] <= n_states + 1
     for topic in ('/controller/torque', '/controller/status', '/plant/applied_torque'):
         assert n_states - 1 <= counts[topic] <= n_states, topic
     summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())

@@ -236,3 +236,39 @@ def test_detumbling_reorientation_phase_changes_once_slow():
     assert guidance.reference(1.0).phase == "reorientation"
     guidance.observe(_hub(2.0, np.deg2rad([2.0, 0.0, 0.0]), np.zeros(3)))
     assert guidance.reference(2.0).phase == "reorientation"
+
+
+def _observed(rates: np.ndarray, theta: np.ndarray, t: float) -> HubState:
+    return HubState(t=t, q_BN=quat_from_rotation_vector(theta), omega_BN_B=rates, omega_dot_BN_B=np.zeros(3),
+                    theta_pseudo=theta)
+
+
+def _profiles() -> list:
+    theta_cmd = np.deg2rad([10.0, -5.0, 20.0])
+    return [
+        SynchronisationGuidance(np.deg2rad([3.5, 3.5, 3.5])),
+        ReorientationGuidance(theta_cmd),
+        DetumblingGuidance('hold'),
+        DetumblingGuidance('none'),
+        DetumblingReorientationGuidance(theta_cmd),
+    ]
+
+
+@pytest.mark.parametrize('profile', _profiles(), ids=lambda p: type(p).__name__)
+def test_state_independent_flag_says_whether_observations_change_the_reference(profile):
+    """A profile flagged state_independent gives the same reference(t) whatever it observed
+    (the guidance node computes it a tick ahead); the others are changed by some observation
+    (a slow hub latches the held attitude or ends the detumbling phase)."""
+    twin = type(profile).__new__(type(profile))
+    twin.__dict__ = {k: (v.copy() if hasattr(v, 'copy') else v) for k, v in profile.__dict__.items()}
+    slow = _observed(np.deg2rad([0.001, -0.002, 0.001]), np.deg2rad([7.0, 3.0, -4.0]), 1.0)
+    fast = _observed(np.deg2rad([5.0, -4.0, 3.0]), np.deg2rad([-20.0, 1.0, 9.0]), 0.5)
+    for state in (fast, slow):
+        profile.observe(state)
+    changed = False
+    for t in (1.0, 2.5, 30.0):
+        seen, unseen = profile.reference(t), twin.reference(t)
+        same = all(np.array_equal(getattr(seen, name), getattr(unseen, name), equal_nan=True)
+                   for name in ('omega_RN_R', 'theta_R', 'q_RN', 'omega_dot_RN_R')) and seen.phase == unseen.phase
+        changed = changed or not same
+    assert changed is not profile.state_independent

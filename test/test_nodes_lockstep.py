@@ -13,7 +13,9 @@ What must hold:
   501 ticks, 0..500), tick stamps in steps of exactly 10 ms, no gaps; with the default ideal
   sensor plant/true_state (recorded, but published only for a sensor model that is not ideal)
   stays empty and the summary takes the truth from plant/state;
-- summary.json of the ROS run has the batch runner's keys and the same settling figures.
+- summary.json of the ROS run has the batch runner's keys and the same settling figures;
+- the guidance ran with its reference preview (synchronisation depends on time alone), so the
+  equalities above hold with references published a tick ahead.
 """
 from __future__ import annotations
 
@@ -68,6 +70,7 @@ def test_summary_has_batch_keys_and_figures(runs):
     assert ros['ros']['outcome'] == 'completed'
     assert ros['ros']['faults'] == {}
     assert ros['bag_record']['truth_topic'] == '/plant/state'
+    assert 'the reference of each next tick is published ahead' in (runs['ros_a'] / 'logs' / 'guidance.log').read_text()
     for name in ('rates.png', 'torques.png', 'tip_deflections.png', 'energies.png', 'angle_errors.png'):
         assert (runs['ros_a'] / name).stat().st_size > 0
 

@@ -6,10 +6,11 @@ saturation with ``ffr.controller_factory`` from its section of the scenario file
 does what the batch loop does at that tick: compute the command from the state it received,
 saturate it, tell the law the applied torque, and publish the saturated torque on
 ``controller/torque`` (geometry_msgs/Vector3Stamped, frame of the state message, stamped with
-the tick's time) and ``controller/status``. The state is already the measured one: the plant
-node applies the scenario's sensor model (its ``sensor_*`` keys), so this node has none, and
-refuses ``sensor_*`` keys in its section. It reacts to messages, never to timers, so it keeps
-the plant's pace in lock-step and in real time.
+the tick's time) and ``controller/status``. State and reference pair by tick and stamp, so a
+reference that arrives a tick early (the guidance node's preview) waits for its state. The
+state is already the measured one: the plant node applies the scenario's sensor model (its
+``sensor_*`` keys), so this node has none, and refuses ``sensor_*`` keys in its section. It
+reacts to messages, never to timers, so it keeps the plant's pace in lock-step and in real time.
 """
 from __future__ import annotations
 
@@ -107,7 +108,10 @@ class ControllerNode(Node):
             return None
 
     def _try(self, tick: int) -> None:
-        if tick not in self.states or tick not in self.references:
+        state, ref = self.states.get(tick), self.references.get(tick)
+        # The stamps must agree too: a reference previewed for this tick with another stamp (a
+        # guidance whose control rate is not the plant's) waits for the one that answers the state.
+        if state is None or ref is None or state.stamp_ns != ref.stamp_ns:
             self._forget_before(tick - PENDING_TICKS)
             return
         self.complete.append((self.states.pop(tick), self.references.pop(tick)))

@@ -197,8 +197,10 @@ QOS_DEPTH_SPEC = ParameterSpec(
     'qos_depth', 'keep-last depth of every publisher and subscription of the node', 'an integer >= 1', 1000)
 
 
-def library_section(values: dict[str, Any]) -> dict[str, Any]:
+def library_section(values: dict[str, Any], node_only: Iterable[ParameterSpec] = ()) -> dict[str, Any]:
     """The declared values that ``ffr``'s builders read: without topic names, the ROS-only keys
-    (``ffr.scenario_params.ROS_NODE_KEYS``) and ``wait_for_subscribers``."""
+    (``ffr.scenario_params.ROS_NODE_KEYS``), ``wait_for_subscribers`` and the node's own keys
+    `node_only`."""
+    own = {spec.name for spec in node_only} | {'wait_for_subscribers'}
     return {key: value for key, value in values.items()
-            if not key.endswith('_topic') and key not in ROS_NODE_KEYS and key != 'wait_for_subscribers'}
+            if not key.endswith('_topic') and key not in ROS_NODE_KEYS and key not in own}

@@ -42,6 +42,8 @@ def check(params_path: Path) -> dict[str, Any]:
         'FFR_DURATION_S': repr(config.duration_s),
         'FFR_MODE': config.ros['mode'],
         'FFR_CONTROL_RATE_HZ': repr(1.0 / scenario.control.control_dt),
+        # ticks 0..N of the run, as the plant counts them (duration_s is whole control periods)
+        'FFR_LAST_TICK': str(int(round(config.duration_s / scenario.control.control_dt))),
         'FFR_RECORD_BAG': 'true' if config.ros['record_bag'] else 'false',
         'FFR_BAG_DIR': config.ros['bag_dir'],
         # false: the plant publishes plant/true_state (the sensor model alters plant/state)

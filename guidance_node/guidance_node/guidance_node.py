@@ -6,6 +6,16 @@ observe the state, as the batch loop does (the detumbling profiles latch the att
 hold from it), and publishes ``guidance/reference`` stamped with the state's time and tick.
 It reacts to the state message, not to a timer, so it runs at the pace the plant sets in
 either timing mode.
+
+Preview (``preview_next_tick``, off unless the run script turns it on): when the profile's
+reference is a function of time alone (``state_independent``, e.g. synchronisation with the
+tumbling target), the reference of tick k + 1 is published as soon as the state of tick k has
+been answered, stamped t_k + one control period (``control_rate_hz``). The controller pairs
+state and reference by tick and stamp, so in lock-step the guidance is then off the loop's
+critical path (plant -> controller -> plant) and the trajectory is the same. The state of each
+tick still checks the preview: a state whose stamp is not the one previewed (a control rate
+that differs from the plant's) is answered at once, and previewing stops with a warning. No
+reference is previewed past ``last_tick``, so the bag holds one reference per state.
 """
 from __future__ import annotations
 
@@ -13,13 +23,14 @@ import sys
 
 from rclpy.node import Node
 
-from ffr.controller_factory import build_guidance
+from ffr.controller_factory import ParameterError, build_guidance, control_period
 from ffr_msgs.msg import PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
 from ffr_plant_node import contract, wire
 from ffr_plant_node.node_parameters import (
     GUIDANCE_SPECS,
     QOS_DEPTH_SPEC,
+    NodeParameterError,
     ParameterSpec,
     check_integer,
     check_topic,
@@ -40,15 +51,28 @@ SPECS = GUIDANCE_SPECS + (
                   '(states arriving earlier are held and answered then)', 'an integer >= 0', 0),
 )
 
+# Keys the node takes from the command line only (run_scenario.sh sets them; the batch runner
+# has no use for them, so a scenario file does not carry them).
+COMMAND_LINE_SPECS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('preview_next_tick', 'publish the reference of tick k + 1 on the state of tick k when the '
+                  "profile's reference depends on time alone (only for a controller that pairs state and "
+                  'reference by tick and stamp, as controller_node does)', 'true, false', False),
+    ParameterSpec('control_rate_hz', 'control rate, Hz: the stamp step of a previewed reference (must equal '
+                  "the plant's)", 'a number > 0 whose period is a whole number of plant steps', 100.0),
+    ParameterSpec('last_tick', "the run's last control tick: no reference is previewed past it (-1: not known)",
+                  'an integer >= -1', -1),
+)
+
 
 class GuidanceNode(Node):
     """Reference publisher of one scenario (see the module docstring)."""
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        values = declare(self, SPECS)
-        log_configuration(self, values, SPECS)
-        section = library_section(values)
+        specs = SPECS + COMMAND_LINE_SPECS
+        values = declare(self, specs)
+        log_configuration(self, values, specs)
+        section = library_section(values, COMMAND_LINE_SPECS)
         self.guidance = build_guidance(section)
         self.guidance.reset()
         qos = contract.loop_qos(check_integer(NODE_NAME, values, 'qos_depth', 1))
@@ -61,7 +85,22 @@ class GuidanceNode(Node):
         self.wait_for_subscribers = check_integer(NODE_NAME, values, 'wait_for_subscribers', 0)
         self.ready = False
         self.pending: list[bytes] = []
-        self.get_logger().info(f'guidance profile {type(self.guidance).__name__}')
+        preview = values['preview_next_tick']
+        if not isinstance(preview, bool):
+            raise NodeParameterError(f'{NODE_NAME}.preview_next_tick = {preview!r} is not allowed; allowed: true, false')
+        try:
+            self.period_ns = contract.period_ns(control_period({'control_rate_hz': values['control_rate_hz']}))
+        except ParameterError as error:
+            raise NodeParameterError(str(error).replace('controller_node.', f'{NODE_NAME}.', 1)) from None
+        self.preview = preview and bool(getattr(self.guidance, 'state_independent', False))
+        self.last_tick = check_integer(NODE_NAME, values, 'last_tick', -1)
+        # (tick, stamp) of the reference published ahead, None when the next state is answered on arrival.
+        self.previewed: tuple[int, int] | None = None
+        self.get_logger().info(
+            f'guidance profile {type(self.guidance).__name__}; '
+            + ('the reference of each next tick is published ahead' if self.preview else
+               'each reference answers its state' + (' (no preview: the reference depends on the state)'
+                                                      if preview else '')))
 
     def _on_state(self, data: bytes) -> None:
         self.pending.append(data)
@@ -88,10 +127,23 @@ class GuidanceNode(Node):
             return
         state = contract.hub_state_of(msg)
         self.guidance.observe(state)
-        ref = self.guidance.reference(state.t)
+        previewed, self.previewed = self.previewed, None
+        if previewed != (msg.tick, msg.stamp_ns):
+            # Not previewed (tick 0, a lost state, a replay that restarted) or previewed wrong.
+            if previewed is not None and previewed[0] == msg.tick:
+                self.preview = False
+                self.get_logger().warning(
+                    f'state of tick {msg.tick} stamped {msg.stamp_ns} ns, its reference was previewed at '
+                    f'{previewed[1]} ns: control_rate_hz differs from the plant\'s; preview stopped')
+            self._publish(msg.tick, msg.stamp_ns, msg.frame_id)
+        if self.preview and (self.last_tick < 0 or msg.tick < self.last_tick):
+            self.previewed = (msg.tick + 1, msg.stamp_ns + self.period_ns)
+            self._publish(*self.previewed, msg.frame_id)
+
+    def _publish(self, tick: int, t_ns: int, frame_id: str) -> None:
+        ref = self.guidance.reference(t_ns / contract.NS_PER_S)
         self.reference_pub.publish(wire.reference(
-            ref.omega_RN_R, ref.theta_R, ref.q_RN, ref.omega_dot_RN_R, str(ref.phase), msg.tick, msg.stamp_ns,
-            msg.frame_id))
+            ref.omega_RN_R, ref.theta_R, ref.q_RN, ref.omega_dot_RN_R, str(ref.phase), tick, t_ns, frame_id))
         self.references += 1
 
 

@@ -52,7 +52,14 @@ class Reference:
 
 
 class Guidance(Protocol):
-    """What the closed loop needs from a guidance profile."""
+    """What the closed loop needs from a guidance profile.
+
+    ``state_independent`` is True when ``reference(t)`` is a function of ``t`` alone, whatever
+    states ``observe`` has seen: such a reference may be computed ahead of the state it will be
+    paired with (the guidance node does so in lock-step, see docs/ros_nodes.md).
+    """
+
+    state_independent: bool
 
     def observe(self, state: HubState) -> None: ...
 
@@ -203,6 +210,8 @@ class SynchronisationGuidance:
         rtol, atol: propagation tolerances (see ``TorqueFreeTarget``).
     """
 
+    state_independent = True  # the target's motion is fixed by its initial state
+
     def __init__(
         self,
         initial_rates_RN_R: np.ndarray,
@@ -242,6 +251,8 @@ class DetumblingGuidance:
     the threshold the pseudo angles and attitude are latched and held from then on (phase
     ``attitude_hold``). ``angle_reference="none"``: theta_R is NaN on every axis (rate control only).
     """
+
+    state_independent = False  # the held attitude is latched from an observed state
 
     def __init__(self, angle_reference: str = "hold", hold_rate_threshold: float = np.deg2rad(0.5)) -> None:
         if angle_reference not in ("hold", "none"):
@@ -305,6 +316,8 @@ class ReorientationGuidance:
         q0_BN, theta0: the hub's attitude and pseudo angles at the start.
     """
 
+    state_independent = True  # a constant command
+
     phase_label = "reorientation"
 
     def __init__(
@@ -343,6 +356,8 @@ class DetumblingReorientationGuidance(ReorientationGuidance):
     maximum, rad/s), then ``reorientation``. Braking first is the controller's job (rate mode of
     the mode switch, or a full-state law from the start).
     """
+
+    state_independent = False  # the phase switches on the observed rates
 
     def __init__(
         self,
