@@ -272,3 +272,19 @@ def test_state_independent_flag_says_whether_observations_change_the_reference(p
                    for name in ('omega_RN_R', 'theta_R', 'q_RN', 'omega_dot_RN_R')) and seen.phase == unseen.phase
         changed = changed or not same
     assert changed is not profile.state_independent
+
+
+def test_prepare_propagates_ahead_without_changing_the_reference():
+    """prepare(T) propagates the target's whole segments up to T before the loop starts; the
+    references are then bit for bit those of a profile whose span grew on demand, and asking for
+    any t <= T propagates nothing more."""
+    ahead, on_demand = (SynchronisationGuidance(np.deg2rad([3.5, -2.0, 1.0])) for _ in range(2))
+    ahead.prepare(450.0)
+    segments = len(ahead.target._segments)
+    assert ahead.target._t_end >= 450.0 and segments == 3  # 200 s segments
+    for t in (0.01, 123.45, 200.0, 399.99, 450.0):
+        a, b = ahead.reference(t), on_demand.reference(t)
+        np.testing.assert_array_equal(a.q_RN, b.q_RN)
+        np.testing.assert_array_equal(a.omega_RN_R, b.omega_RN_R)
+        np.testing.assert_array_equal(a.theta_R, b.theta_R)
+    assert len(ahead.target._segments) == segments

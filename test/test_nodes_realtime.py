@@ -32,6 +32,10 @@ def test_realtime_run_is_paced_and_reports_latency(tmp_path):
     assert 0 < report['ticks_commanded'] <= 301
     assert report['command_latency']['count'] == report['ticks_commanded']
     assert report['deadline_misses'] >= 0 and report['step_overruns'] >= 0
+    # which ticks missed: each once, in order, a tick whose successor was published
+    missed = report['deadline_missed_ticks']
+    assert len(missed) == report['deadline_misses'] and missed == sorted(set(missed))
+    assert all(0 <= k < 300 for k in missed)
     with open_bag_reader(tmp_path / 'run' / 'bag') as reader:
         counts = reader.message_counts
         clock = [m.message.clock.sec * 1_000_000_000 + m.message.clock.nanosec for m in reader.messages(['/clock'])]

@@ -139,6 +139,9 @@ COMMAND_LINE_SPECS: tuple[ParameterSpec, ...] = (
 )
 
 SPIN_SLICE_S = 0.05
+# Ticks whose deadline was missed, listed in the run report (when they happened tells a stall of
+# the machine from a slow start or a periodic cause); the count goes on past this.
+MISSED_TICKS_KEPT = 1000
 # Longer than Fast DDS's reliable heartbeat period (3 s), after which lost samples are repaired.
 ACK_TIMEOUT_S = 5.0
 
@@ -157,6 +160,7 @@ class RunReport:
     rejected: Counter = field(default_factory=Counter)
     clipped_ticks: int = 0
     deadline_misses: int = 0
+    missed_ticks: list[int] = field(default_factory=list)  # the first MISSED_TICKS_KEPT of them
     step_overruns: int = 0
     latencies_s: list[float] = field(default_factory=list)
     wall_time_s: float = 0.0
@@ -175,7 +179,8 @@ class RunReport:
             'outcome': self.outcome, 'ticks_published': self.ticks_published,
             'ticks_commanded': self.ticks_commanded, 'faults': dict(self.faults),
             'rejected_commands': dict(self.rejected), 'clipped_ticks': self.clipped_ticks,
-            'deadline_misses': self.deadline_misses, 'step_overruns': self.step_overruns,
+            'deadline_misses': self.deadline_misses, 'deadline_missed_ticks': self.missed_ticks,
+            'step_overruns': self.step_overruns,
             'command_latency': latency, 'wall_time_s': self.wall_time_s, 'sim_time_s': self.sim_time_s,
             'stop_signal': self.stop_signal,
             'wall_time_by_phase_s': {k: float(v) for k, v in self.phase_wall_s.items()},
@@ -450,6 +455,8 @@ class PlantNode(Node):
                 k = j // self.steps_per_tick
                 if k > 0 and (k - 1) not in answered:
                     self.report.deadline_misses += 1
+                    if len(self.report.missed_ticks) < MISSED_TICKS_KEPT:
+                        self.report.missed_ticks.append(k - 1)
                 omega, records = self.publish_loop_inputs(k, self.tick_ns(k))
                 self.report.sim_time_s = (now_ns - self.t0_ns) / contract.NS_PER_S
                 if self.diverged(omega) or j == total_steps or self.steps_per_tick == 1:

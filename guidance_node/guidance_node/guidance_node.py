@@ -16,10 +16,14 @@ critical path (plant -> controller -> plant) and the trajectory is the same. The
 tick still checks the preview: a state whose stamp is not the one previewed (a control rate
 that differs from the plant's) is answered at once, and previewing stops with a warning. No
 reference is previewed past ``last_tick``, so the bag holds one reference per state.
+
+Before tick 0 the profile computes what it can ahead (``prepare``: the tumbling target is
+propagated over the whole run when ``last_tick`` is known, else over its first segment).
 """
 from __future__ import annotations
 
 import sys
+import time
 
 from rclpy.node import Node
 
@@ -96,6 +100,13 @@ class GuidanceNode(Node):
         self.last_tick = check_integer(NODE_NAME, values, 'last_tick', -1)
         # (tick, stamp) of the reference published ahead, None when the next state is answered on arrival.
         self.previewed: tuple[int, int] | None = None
+        # Whatever the profile can compute ahead (the target's propagation: some 40 ms per 200 s
+        # segment) is computed before tick 0, for the whole run when its length is known: in real
+        # time a segment computed mid-run delays four ticks' answers past their deadlines.
+        until_s = (max(self.last_tick, 1) * self.period_ns) / contract.NS_PER_S
+        started = time.perf_counter()
+        self.guidance.prepare(until_s)
+        self.get_logger().info(f'profile prepared up to t = {until_s:g} s in {time.perf_counter() - started:.3f} s')
         self.get_logger().info(
             f'guidance profile {type(self.guidance).__name__}; '
             + ('the reference of each next tick is published ahead' if self.preview else

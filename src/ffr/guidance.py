@@ -61,6 +61,8 @@ class Guidance(Protocol):
 
     state_independent: bool
 
+    def prepare(self, until_s: float) -> None: ...
+
     def observe(self, state: HubState) -> None: ...
 
     def reference(self, t: float) -> Reference: ...
@@ -154,7 +156,8 @@ class TorqueFreeTarget:
         q, omega = y[0:4], y[4:7]
         return np.concatenate([quat_derivative(q, omega), euler_acceleration(self.inertia, omega), omega])
 
-    def _extend_to(self, t: float) -> None:
+    def extend_to(self, t: float) -> None:
+        """Propagate whole segments until the span reaches ``t`` (nothing when it does already)."""
         while self._t_end < t:
             t_next = self._t_end + self.segment_s
             sol = solve_ivp(
@@ -180,7 +183,7 @@ class TorqueFreeTarget:
         if t == 0.0:
             y = self._y0
         else:
-            self._extend_to(t)
+            self.extend_to(t)
             k = round(t / self.grid_dt) if self.grid_dt is not None else -1
             if 0 <= k < self._grid.shape[0] and abs(k * self.grid_dt - t) <= 1e-9 * max(1.0, t):
                 y = self._grid[k]
@@ -223,6 +226,11 @@ class SynchronisationGuidance:
     ) -> None:
         self.target = TorqueFreeTarget(target_inertia, initial_rates_RN_R, q0_RN, theta0, rtol, atol)
 
+    def prepare(self, until_s: float) -> None:
+        """Propagate the target up to ``until_s`` now (whole segments; the numbers are the same as
+        when the span grows on demand): a real-time loop must not wait for a segment mid-run."""
+        self.target.extend_to(until_s)
+
     def observe(self, state: HubState) -> None:
         """The target's motion does not depend on the chaser."""
 
@@ -262,6 +270,9 @@ class DetumblingGuidance:
         self.angle_reference = angle_reference
         self.hold_rate_threshold = float(hold_rate_threshold)
         self.reset()
+
+    def prepare(self, until_s: float) -> None:
+        """Nothing to compute ahead: the reference is what the hub was last seen doing."""
 
     def reset(self) -> None:
         """Forget the latched attitude and the last observation."""
@@ -330,6 +341,9 @@ class ReorientationGuidance:
         q0 = quat_normalise(identity_quaternion() if q0_BN is None else np.asarray(q0_BN, float))
         delta = self.commanded_theta - _vector3(theta0, "theta0")
         self.q_RN = quat_multiply(q0, quat_from_rotation_vector(delta))
+
+    def prepare(self, until_s: float) -> None:
+        """Nothing to compute ahead: the command is constant."""
 
     def observe(self, state: HubState) -> None:
         """The commanded attitude does not depend on the hub."""
