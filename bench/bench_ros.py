@@ -7,6 +7,8 @@ private domain of this host), and writes bench/out/ros.json:
   600 s of stack detumbling (params/stack_detumbling_rate_p_rigid_hub.yaml) as a ratio to real
   time (targets: >= 10x and >= 5x), next to the batch runner's wall time for the same file;
   the plant's loop wall time is split into publishing, waiting for the command and integrating;
+  once with plant, guidance and controller under SCHED_FIFO 50 (where this machine permits it:
+  the figures the targets are judged on) and once with normal scheduling;
 - real-time mode (100 Hz control, 1 kHz plant) on the chaser scenario for 600 s (``--quick``:
   30 s): command round-trip latency (plant/state published -> controller/torque of that tick
   received by the plant) median and p99 (target p99 < 2 ms), deadline misses (target 0) and plant
@@ -65,28 +67,41 @@ def ros_run(params: Path, out: Path, *args: str) -> dict:
     return {'script_wall_s': wall, 'report': report, 'summary': summary}
 
 
-def lockstep_case(name: str, source: Path, folder: Path) -> dict:
-    params = scenario_copy(source, folder, domain_id_for(f'bench_{name}'))
-    ros = ros_run(params, folder / f'{name}_ros')
-    batch_start = time.perf_counter()
-    batch = run_from_params(params, folder / f'{name}_batch')
-    batch_script = time.perf_counter() - batch_start
+def lockstep_case(name: str, source: Path, folder: Path, fifo: bool, batch: dict | None = None) -> dict:
+    """One lock-step ROS run of `source` (under SCHED_FIFO when `fifo`) next to the batch runner's
+    run of the same file (`batch`: a result of an earlier call to reuse, else run here)."""
+    label = f'{name}_fifo' if fifo else f'{name}_normal'
+    params = scenario_copy(source, folder, domain_id_for(f'bench_{label}'))
+    extra = ('--rt-priority', str(RT_PRIORITY)) if fifo else ()
+    ros = ros_run(params, folder / f'{label}_ros', *extra)
+    if batch is None:
+        batch_start = time.perf_counter()
+        result = run_from_params(params, folder / f'{name}_batch')
+        batch = {'wall_time_s': float(result['wall_time_s']), 'total_wall_s': time.perf_counter() - batch_start,
+                 'settled': result['settled']}
     sim = float(ros['report']['sim_time_s'])
     loop = float(ros['report']['wall_time_s'])
     return {
         'scenario': source.name,
+        'scheduling': f'SCHED_FIFO {RT_PRIORITY} (plant, guidance, controller)' if fifo else 'normal',
         'sim_time_s': sim,
         'ros_loop_wall_s': loop,
         'ros_real_time_ratio': sim / loop,
         'ros_script_wall_s': ros['script_wall_s'],
         'ros_loop_wall_by_phase_s': ros['report'].get('wall_time_by_phase_s', {}),
         'ros_command_latency_ms': ros['report']['command_latency'],
-        'batch_loop_wall_s': float(batch['wall_time_s']),
-        'batch_real_time_ratio': sim / float(batch['wall_time_s']),
-        'batch_total_wall_s': batch_script,
+        'batch_loop_wall_s': batch['wall_time_s'],
+        'batch_real_time_ratio': sim / batch['wall_time_s'],
+        'batch_total_wall_s': batch['total_wall_s'],
         'settled_ros': ros['summary']['settled'],
         'settled_batch': batch['settled'],
     }
+
+
+def batch_of(case: dict) -> dict:
+    """The batch runner's figures of a lock-step case, to reuse for the same file."""
+    return {'wall_time_s': case['batch_loop_wall_s'], 'total_wall_s': case['batch_total_wall_s'],
+            'settled': case['settled_batch']}
 
 
 RT_PRIORITY = 50
@@ -114,6 +129,7 @@ def realtime_case(duration: float, folder: Path, fifo: bool) -> dict:
         'ticks_published': report['ticks_published'],
         'ticks_commanded': report['ticks_commanded'],
         'deadline_misses': report['deadline_misses'],
+        'deadline_missed_ticks': report.get('deadline_missed_ticks', []),
         'step_overruns': report['step_overruns'],
         'rejected_commands': report['rejected_commands'],
     }
@@ -142,11 +158,16 @@ def main() -> int:
         folder = Path(tmp)
         # A short run first: numba's on-disk caches are filled before anything is timed.
         ros_run(scenario_copy(CHASER, folder, domain_id_for('bench_warmup'), duration_s=1.0), folder / 'warmup')
-        result['lockstep_chaser_sync_120s'] = lockstep_case('chaser', CHASER, folder)
-        print(json.dumps(result['lockstep_chaser_sync_120s'], indent=2), flush=True)
-        result['lockstep_stack_detumbling_600s'] = lockstep_case('stack', STACK, folder)
-        print(json.dumps(result['lockstep_stack_detumbling_600s'], indent=2), flush=True)
         fifo = fifo_permitted()
+        # Lock-step as a HIL bench runs it (SCHED_FIFO where permitted), then with normal scheduling.
+        for key, name, source in (('lockstep_chaser_sync_120s', 'chaser', CHASER),
+                                  ('lockstep_stack_detumbling_600s', 'stack', STACK)):
+            result[key] = lockstep_case(name, source, folder, fifo=fifo)
+            print(json.dumps(result[key], indent=2), flush=True)
+            if fifo:
+                normal = f'{key}_normal_scheduling'
+                result[normal] = lockstep_case(name, source, folder, fifo=False, batch=batch_of(result[key]))
+                print(json.dumps(result[normal], indent=2), flush=True)
         duration = 30.0 if args.quick else 600.0
         if fifo:
             result['realtime_chaser_sync'] = realtime_case(duration, folder, fifo=True)
@@ -168,6 +189,17 @@ def main() -> int:
         'realtime_latency_p99_ms < 2': realtime['command_latency_ms'].get('p99_ms', float('inf')) < 2.0,
         'realtime_deadline_misses == 0': realtime['deadline_misses'] == 0,
     }
+    if fifo:
+        result['targets_normal_scheduling'] = {
+            'chaser_lockstep_ratio >= 10':
+                result['lockstep_chaser_sync_120s_normal_scheduling']['ros_real_time_ratio'] >= 10.0,
+            'stack_lockstep_ratio >= 5':
+                result['lockstep_stack_detumbling_600s_normal_scheduling']['ros_real_time_ratio'] >= 5.0,
+            'realtime_latency_p99_ms < 2': result['realtime_chaser_sync_normal_scheduling'][
+                'command_latency_ms'].get('p99_ms', float('inf')) < 2.0,
+            'realtime_deadline_misses == 0':
+                result['realtime_chaser_sync_normal_scheduling']['deadline_misses'] == 0,
+        }
     result['targets_met'] = result['targets']
     (out_dir / 'ros.json').write_text(json.dumps(result, indent=2) + '\n')
     print(json.dumps(result['targets'], indent=2))
