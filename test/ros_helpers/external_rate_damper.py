@@ -42,7 +42,9 @@ def main() -> int:
         signal.signal(signum, lambda s, f: stopped.append(s))
     rclpy.init(args=['external_rate_damper', *ros_args], signal_handler_options=SignalHandlerOptions.NO)
     node = Node('external_rate_damper')
-    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    # As the README asks: reliable, and 1000 deep, so that the recorder's repair requests find
+    # the samples it missed still in the history.
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
     pub = node.create_publisher(Vector3Stamped, 'controller/torque', qos)
 
     def command(stamp_ns, frame, x, y, z):
