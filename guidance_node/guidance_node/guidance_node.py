@@ -93,10 +93,11 @@ class GuidanceNode(Node):
         if not isinstance(preview, bool):
             raise NodeParameterError(f'{NODE_NAME}.preview_next_tick = {preview!r} is not allowed; allowed: true, false')
         try:
-            self.period_ns = contract.period_ns(control_period({'control_rate_hz': values['control_rate_hz']}))
-        except ParameterError as error:
-            raise NodeParameterError(str(error).replace('controller_node.', f'{NODE_NAME}.', 1)) from None
-        self.preview = preview and bool(getattr(self.guidance, 'state_independent', False))
+            self.period_ns = contract.period_ns(
+                control_period({'control_rate_hz': values['control_rate_hz']}, section=NODE_NAME))
+        except ParameterError as error:  # a node parameter of this node, as the others it refuses
+            raise NodeParameterError(str(error)) from None
+        self.preview = preview and self.guidance.state_independent
         self.last_tick = check_integer(NODE_NAME, values, 'last_tick', -1)
         # (tick, stamp) of the reference published ahead, None when the next state is answered on arrival.
         self.previewed: tuple[int, int] | None = None

@@ -363,20 +363,22 @@ def build_sensor(params: dict[str, Any] | None) -> SensorModel:
     )
 
 
-def control_period(params: dict[str, Any] | None, plant_step: float = 1e-3) -> float:
-    """Control period (s) from ``controller_node.control_rate_hz`` (default 100 Hz).
+def control_period(params: dict[str, Any] | None, plant_step: float = 1e-3,
+                   section: str = "controller_node") -> float:
+    """Control period (s) from ``control_rate_hz`` of `section` (default 100 Hz).
 
     Raises:
         ParameterError: if the rate is not positive or the period is not a whole number of plant
-            steps of ``plant_step`` seconds (the zero-order hold spans whole plant steps).
+            steps of ``plant_step`` seconds (the zero-order hold spans whole plant steps); the
+            message names ``section.control_rate_hz``.
     """
-    r = _Reader("controller_node", params, CONTROLLER_KEYS)
+    r = _Reader(section, params, CONTROLLER_KEYS)
     rate = r.number("control_rate_hz", 100.0, 0.0, strict_minimum=True)
     period = 1.0 / rate
     ratio = period / plant_step
     if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9 * ratio:
         raise ParameterError(
-            f"controller_node.control_rate_hz = {rate!r} is not allowed; allowed: a rate whose period is a "
+            f"{section}.control_rate_hz = {rate!r} is not allowed; allowed: a rate whose period is a "
             f"whole number of plant steps of {plant_step:g} s (e.g. 100.0, 50.0, 10.0)"
         )
     return period
