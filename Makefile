@@ -47,7 +47,7 @@ constraints: venv
 	$(PY) tools/freeze_constraints.py > constraints.txt
 
 # numba keeps compiled kernels in __pycache__; it does not notice edits to functions it inlined
-# from another module, so clear the cache after changing src/ffr/rotations.py or kernels.py.
+# from another module, so clear the cache after changing src/ffr/geometry/rotations.py or src/ffr/engine/kernels.py.
 clean-cache:
 	find src -name '*.nbi' -delete -o -name '*.nbc' -delete
 

@@ -20,8 +20,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from ffr import campaign  # noqa: E402
-from ffr.batch_runner import json_ready, run_from_params  # noqa: E402
+from ffr.loop import campaign  # noqa: E402
+from ffr.loop.batch import json_ready, run_from_params  # noqa: E402
 
 OUT = ROOT / "bench" / "out"
 BUDGET_S = 15 * 60.0

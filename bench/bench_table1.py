@@ -12,8 +12,8 @@ import statistics
 import time
 from pathlib import Path
 
-from ffr.satellite_models import build, chaser_spec, stack_spec
-from ffr.simulation import IntegratorSettings, Simulation
+from ffr.models.satellites import build, chaser_spec, stack_spec
+from ffr.engine.simulation import IntegratorSettings, Simulation
 
 PAPER_S = {1: 993.0, 3: 6717.0, 5: 11131.0}  # Table 1: mean computation time over 10 runs
 OUT = Path(__file__).resolve().parent / "out"

@@ -1,4 +1,4 @@
-"""Scenario parameter files and the closed-loop batch runner (ffr.scenario_params, ffr.batch_runner)."""
+"""Scenario parameter files and the closed-loop batch runner (ffr.scenario.parameters, ffr.loop.batch)."""
 
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ import pytest
 import yaml
 
 from ffr import cli
-from ffr.batch_runner import SUMMARY_KEYS, execute, load_timeseries, run_from_params
-from ffr.controller_factory import ParameterError
-from ffr.scenario_params import (
+from ffr.loop.batch import SUMMARY_KEYS, execute, load_timeseries, run_from_params
+from ffr.scenario.factory import ParameterError
+from ffr.scenario.parameters import (
     NODES,
     ScenarioError,
     build_scenario,
@@ -229,7 +229,7 @@ def test_run_that_diverges_is_stopped_reported_and_still_written(tmp_path, capsy
 
 
 def test_rigid_hub_models_carry_no_inertia_warning():
-    from ffr.satellite_models import build, chaser_spec, inertia_warnings, stack_spec
+    from ffr.models.satellites import build, chaser_spec, inertia_warnings, stack_spec
     assert inertia_warnings(build(stack_spec()).report) == []
     assert inertia_warnings(build(chaser_spec(3)).report) == []
     assert ["about y" in w for w in inertia_warnings(build(chaser_spec(3, hub_model="lumped")).report)] == [True]

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ffr.beam_element import (
+from ffr.engine.beam_element import (
     BeamSection,
     ElementError,
     SectionError,
@@ -19,8 +19,8 @@ from ffr.beam_element import (
     square_torsion_coefficient,
     to_global,
 )
-from ffr.beam_mesh import BeamMesh, MeshError
-from ffr.craig_bampton import natural_frequencies_hz
+from ffr.engine.beam_mesh import BeamMesh, MeshError
+from ffr.engine.craig_bampton import natural_frequencies_hz
 
 # Rectangular-like aluminium section with Iz != Iy so the two bending planes differ.
 SECTION = BeamSection.from_properties(A=6.0e-4, Iy=2.0e-8, Iz=4.5e-8, J=3.0e-8, E=7.0e10, rho=2700.0)

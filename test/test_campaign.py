@@ -1,4 +1,4 @@
-"""The Table 2 campaign machinery (ffr.campaign): grid, local pool, Dask, outputs."""
+"""The Table 2 campaign machinery (ffr.loop.campaign): grid, local pool, Dask, outputs."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import json
 import numpy as np
 import pytest
 
-from ffr import campaign
-from ffr.campaign import CampaignError, STRATEGIES, execute_run, table2, table2_runs
-from ffr.scenario_params import build_scenario
+from ffr.loop import campaign
+from ffr.loop.campaign import CampaignError, STRATEGIES, execute_run, table2, table2_runs
+from ffr.scenario.parameters import build_scenario
 
 SUBSET = "lumped__rate_p__3.5_all__50Nm,rigid__rate_p__1.5_all__100Nm"
 

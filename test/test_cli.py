@@ -15,8 +15,8 @@ import yaml
 
 import ffr
 from ffr import cli
-from ffr.model_file import models_dir
-from ffr.validation_result import CaseResult
+from ffr.models.model_file import models_dir
+from ffr.validation.result import CaseResult
 
 
 def _ffr_sim(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -144,8 +144,8 @@ def test_validate_exits_0_when_all_pass(monkeypatch, capsys):
 
 @pytest.mark.parametrize("argv,module", [
     (["validate"], "ffr.validation"),
-    (["run", "p.yaml", "--out", "d"], "ffr.batch_runner"),
-    (["campaign", "--config", "c.yaml"], "ffr.campaign"),
+    (["run", "p.yaml", "--out", "d"], "ffr.loop.batch"),
+    (["campaign", "--config", "c.yaml"], "ffr.loop.campaign"),
 ])
 def test_missing_optional_module_exits_2(monkeypatch, capsys, argv, module):
     monkeypatch.setitem(sys.modules, module, None)
@@ -159,12 +159,12 @@ def test_run_and_campaign_hand_over(tmp_path, monkeypatch):
     """run calls batch_runner.run_from_params(path, out_dir); campaign passes every argument on,
     options included, and returns its exit code."""
     seen = {}
-    batch = types.ModuleType("ffr.batch_runner")
+    batch = types.ModuleType("ffr.loop.batch")
     batch.run_from_params = lambda path, out: seen.setdefault("run", (path, out))
-    camp = types.ModuleType("ffr.campaign")
+    camp = types.ModuleType("ffr.loop.campaign")
     camp.main = lambda args: seen.setdefault("campaign", args) and 3
-    monkeypatch.setitem(sys.modules, "ffr.batch_runner", batch)
-    monkeypatch.setitem(sys.modules, "ffr.campaign", camp)
+    monkeypatch.setitem(sys.modules, "ffr.loop.batch", batch)
+    monkeypatch.setitem(sys.modules, "ffr.loop.campaign", camp)
     monkeypatch.setattr(ffr, "batch_runner", batch, raising=False)
     monkeypatch.setattr(ffr, "campaign", camp, raising=False)
     params = tmp_path / "p.yaml"
@@ -181,7 +181,7 @@ def test_progress_bar_appears_only_for_long_projected_runs():
     zero threshold after the first update, never with an unreachable one."""
     import io
 
-    from ffr.progress import DeferredProgress
+    from ffr.report.progress import DeferredProgress
 
     quiet, loud = io.StringIO(), io.StringIO()
     with DeferredProgress(100, threshold_s=1e9, probe_s=0.0, stream=quiet) as p:

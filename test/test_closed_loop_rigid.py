@@ -5,19 +5,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffr.attitude import quat_from_rotation_vector
-from ffr.closed_loop import ClosedLoopError, SettlingCriterion, TimeSeries, run_closed_loop, summarise
-from ffr.controller_factory import GAIN_PRESETS, J_CHASER, J_STACK, build_control_system, design_gains
-from ffr.guidance import DetumblingGuidance, SynchronisationGuidance
-from ffr.indi import INDIController
-from ffr.mode_switch import ModeSwitchController
-from ffr.ndi import NDIController
-from ffr.pd import PDController
-from ffr.plant_interface import HubState, Plant
-from ffr.rate_control import RateController
-from ffr.rigid_plant import RigidPlant, RigidPlantError
-from ffr.saturation import Saturation
-from ffr.sensor_model import SensorModel
+from ffr.geometry.attitude import quat_from_rotation_vector
+from ffr.loop.closed_loop import ClosedLoopError, SettlingCriterion, TimeSeries, run_closed_loop, summarise
+from ffr.scenario.factory import GAIN_PRESETS, J_CHASER, J_STACK, build_control_system, design_gains
+from ffr.gnc.guidance import DetumblingGuidance, SynchronisationGuidance
+from ffr.gnc.laws.indi import INDIController
+from ffr.gnc.mode_switch import ModeSwitchController
+from ffr.gnc.laws.ndi import NDIController
+from ffr.gnc.laws.pd import PDController
+from ffr.plant.interface import HubState, Plant
+from ffr.gnc.laws.rate import RateController
+from ffr.plant.rigid import RigidPlant, RigidPlantError
+from ffr.gnc.saturation import Saturation
+from ffr.plant.sensors import SensorModel
 
 SYNC_RATES = np.deg2rad([3.5, 3.5, 3.5])
 CHASER = GAIN_PRESETS["chaser"]

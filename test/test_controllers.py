@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffr.attitude import quat_conjugate, quat_multiply, rotation_vector
-from ffr.controller_factory import (
+from ffr.geometry.attitude import quat_conjugate, quat_multiply, rotation_vector
+from ffr.scenario.factory import (
     GAIN_PRESETS,
     J_CHASER,
     J_STACK,
@@ -16,15 +16,15 @@ from ffr.controller_factory import (
     build_guidance,
     design_gains,
 )
-from ffr.guidance import Reference, SynchronisationGuidance
-from ffr.indi import INDIController
-from ffr.mode_switch import ModeSwitchController
-from ffr.ndi import NDIController
-from ffr.pd import ControlLawError, PDController
-from ffr.plant_interface import HubState
-from ffr.rate_control import RateController
-from ffr.saturation import Saturation, SaturationError
-from ffr.sensor_model import SensorModel, SensorModelError
+from ffr.gnc.guidance import Reference, SynchronisationGuidance
+from ffr.gnc.laws.indi import INDIController
+from ffr.gnc.mode_switch import ModeSwitchController
+from ffr.gnc.laws.ndi import NDIController
+from ffr.gnc.laws.pd import ControlLawError, PDController
+from ffr.plant.interface import HubState
+from ffr.gnc.laws.rate import RateController
+from ffr.gnc.saturation import Saturation, SaturationError
+from ffr.plant.sensors import SensorModel, SensorModelError
 
 J_TEST = np.array([2.0, 3.0, 4.0])
 

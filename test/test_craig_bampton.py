@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from ffr.beam_element import BeamSection, rigid_body_field
-from ffr.beam_mesh import BeamMesh
-from ffr.craig_bampton import CraigBamptonError, craig_bampton, natural_frequencies_hz, reduce_mesh
+from ffr.engine.beam_element import BeamSection, rigid_body_field
+from ffr.engine.beam_mesh import BeamMesh
+from ffr.engine.craig_bampton import CraigBamptonError, craig_bampton, natural_frequencies_hz, reduce_mesh
 
 SECTION = BeamSection.from_properties(A=6.0e-4, Iy=2.0e-8, Iz=4.5e-8, J=3.0e-8, E=7.0e10, rho=2700.0)
 LENGTH = 2.0

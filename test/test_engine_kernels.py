@@ -4,11 +4,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffr.beam_element import BeamSection
-from ffr.multibody import ModelError, MultibodySystem
-from ffr.rotations import expm_so3, left_jacobian_inv, logm_so3
-from ffr.simulation import IntegratorSettings, Simulation
-from ffr.time_functions import TimeFunction, TimeFunctionError
+from ffr.engine.beam_element import BeamSection
+from ffr.engine.multibody import ModelError, MultibodySystem
+from ffr.geometry.rotations import expm_so3, left_jacobian_inv, logm_so3
+from ffr.engine.simulation import IntegratorSettings, Simulation
+from ffr.engine.time_functions import TimeFunction, TimeFunctionError
 
 SEC = BeamSection.from_properties(A=9e-4, Iy=6.75e-8, Iz=4e-8, J=9e-8, E=7e10, rho=2700.0)
 

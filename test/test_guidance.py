@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffr.attitude import (
+from ffr.geometry.attitude import (
     attitude_error_vector,
     quat_conjugate,
     quat_derivative,
@@ -16,7 +16,7 @@ from ffr.attitude import (
     rotation_matrix,
     rotation_vector,
 )
-from ffr.guidance import (
+from ffr.gnc.guidance import (
     J_TARGET_ENVISAT,
     DetumblingGuidance,
     DetumblingReorientationGuidance,
@@ -25,7 +25,7 @@ from ffr.guidance import (
     SynchronisationGuidance,
     TorqueFreeTarget,
 )
-from ffr.plant_interface import HubState
+from ffr.plant.interface import HubState
 
 RNG = np.random.default_rng(20190107)
 
@@ -35,7 +35,7 @@ def _random_unit_quaternion() -> np.ndarray:
 
 
 def _axis_angle_matrix(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rodrigues' formula, written independently of ffr.attitude."""
+    """Rodrigues' formula, written independently of ffr.geometry.attitude."""
     k = axis / np.linalg.norm(axis)
     kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
     return np.eye(3) + np.sin(angle) * kx + (1.0 - np.cos(angle)) * kx @ kx

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import copy
 import math
-import sys
-import types
 from pathlib import Path
 
 import numpy as np
@@ -14,10 +12,11 @@ import pytest
 import yaml
 
 import ffr
-from ffr.model_file import (ModelFileError, available_models, load_model, merge_overrides, models_dir,
+from ffr.models import satellites
+from ffr.models.model_file import (ModelFileError, available_models, load_model, merge_overrides, models_dir,
                             parse_number)
-from ffr.multibody import MultibodySystem
-from ffr.trajectory import run_recorded
+from ffr.engine.multibody import MultibodySystem
+from ffr.engine.trajectory import run_recorded
 
 MY_MODELS = ("spherical_beam", "spin_up_beam", "cantilever", "rigid_body")
 
@@ -300,7 +299,7 @@ def test_not_a_mapping_and_bad_yaml(tmp_path):
 
 # -- templates --------------------------------------------------------------------------------
 def test_template_is_dispatched_to_satellite_models(tmp_path, monkeypatch):
-    """`template: satellite` calls ffr.satellite_models.build_from_spec with the whole mapping
+    """`template: satellite` calls ffr.models.satellites.build_from_spec with the whole mapping
     (overrides applied); the loader reads integrator, t_end and outputs itself."""
     seen = {}
 
@@ -311,20 +310,10 @@ def test_template_is_dispatched_to_satellite_models(tmp_path, monkeypatch):
         s.add_node("tip", [1.0, 0.0, 0.0])
         return s, {"hub_node": 0, "report": {"J": np.eye(3)}}
 
-    fake = types.ModuleType("ffr.satellite_models")
-    fake.build_from_spec = build_from_spec
-    monkeypatch.setitem(sys.modules, "ffr.satellite_models", fake)
-    monkeypatch.setattr(ffr, "satellite_models", fake, raising=False)
+    monkeypatch.setattr(satellites, "build_from_spec", build_from_spec)
     spec = {"template": "satellite", "name": "sat", "integrator": {"dt": 2e-3}, "t_end": 30.0,
             "panels": {"elements": 1}, "outputs": {"track_node": "tip"}}
     m = load_model(_write(tmp_path, spec), {"panels": {"elements": 3}})
     assert seen["panels"] == {"elements": 3} and seen["template"] == "satellite"
     assert m.name == "sat" and m.settings.dt == 2e-3 and m.t_end == 30.0
     assert m.track_node == 1 and m.info["hub_node"] == 0
-
-
-def test_template_without_module_is_a_clear_error(tmp_path, monkeypatch):
-    monkeypatch.setitem(sys.modules, "ffr.satellite_models", None)
-    monkeypatch.delattr(ffr, "satellite_models", raising=False)
-    with pytest.raises(ModelFileError, match="template: 'satellite' needs the module ffr.satellite_models"):
-        load_model(_write(tmp_path, {"template": "satellite"}))

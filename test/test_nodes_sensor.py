@@ -26,8 +26,8 @@ import yaml
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
 from scenario_runs import assert_same_series, run_scenario  # noqa: E402
 
-from ffr.batch_runner import load_timeseries, run_from_params  # noqa: E402
-from ffr.scenario_params import build_scenario, load_parameter_file  # noqa: E402
+from ffr.loop.batch import load_timeseries, run_from_params  # noqa: E402
+from ffr.scenario.parameters import build_scenario, load_parameter_file  # noqa: E402
 from ffr_plant_node import contract  # noqa: E402
 from ffr_plant_node.bag_io import open_bag_reader  # noqa: E402
 from ffr_plant_node.processes import domain_id_for  # noqa: E402

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 import rclpy
 
-from ffr.controller_factory import build_guidance
+from ffr.scenario.factory import build_guidance
 from ffr_plant_node import wire
 from ffr_plant_node.processes import domain_id_for
 

@@ -34,8 +34,8 @@ def test_lumped_inertia_option_differs_measurably():
     """Paper-faithful lumped inertia vs consistent: same rigid inertia, different first frequency."""
     import numpy as np
 
-    from ffr.satellite_models import build, chaser_spec
-    from ffr.simulation import Simulation, linearised_frequencies_hz
+    from ffr.models.satellites import build, chaser_spec
+    from ffr.engine.simulation import Simulation, linearised_frequencies_hz
 
     f = {}
     for option in ("consistent", "lumped"):

@@ -14,8 +14,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
-from ffr.guidance import Reference
-from ffr.plant_interface import HubState
+from ffr.gnc.guidance import Reference
+from ffr.plant.interface import HubState
 from ffr_msgs.msg import ControllerStatus, Energy, PanelStates, PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
 from ffr_plant_node import contract, wire

@@ -90,9 +90,9 @@ def _positive_int(text: str) -> int:
 
 # -- simulate ---------------------------------------------------------------------------------
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from . import __version__
-    from .model_file import load_model
-    from .trajectory import run_recorded
+    from ffr import __version__
+    from ffr.models.model_file import load_model
+    from ffr.engine.trajectory import run_recorded
 
     model = load_model(args.model, _overrides(args))
     t_end = args.t_end if args.t_end is not None else model.t_end
@@ -140,8 +140,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 # -- modes ------------------------------------------------------------------------------------
 def cmd_modes(args: argparse.Namespace) -> int:
-    from .model_file import load_model
-    from .simulation import linearised_frequencies_hz
+    from ffr.models.model_file import load_model
+    from ffr.engine.simulation import linearised_frequencies_hz
 
     model = load_model(args.model, _overrides(args))
     sim = model.simulation()
@@ -206,7 +206,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 # -- run / campaign (batch tools) -------------------------------------------------------------
 def cmd_run(args: argparse.Namespace) -> int:
-    batch = _import_optional("ffr.batch_runner", "run")
+    batch = _import_optional("ffr.loop.batch", "run")
     path = Path(args.params)
     if not path.is_file():
         raise CliError(f"parameter file {str(path)!r} does not exist")
@@ -215,13 +215,13 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_campaign(args: argparse.Namespace) -> int:
-    campaign = _import_optional("ffr.campaign", "campaign")
+    campaign = _import_optional("ffr.loop.campaign", "campaign")
     result = campaign.main(list(args.campaign_args))
     return result if isinstance(result, int) and not isinstance(result, bool) else EXIT_OK
 
 
 def cmd_list(args: argparse.Namespace) -> int:
-    from .model_file import available_models, models_dir
+    from ffr.models.model_file import available_models, models_dir
 
     print(f"built-in models in {models_dir()}:")
     for name in available_models():
@@ -265,12 +265,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--quick", action="store_true", help="shorter runs for a fast check")
     sp.set_defaults(func=cmd_validate)
 
-    sp = sub.add_parser("run", help="run one closed-loop parameter file (ffr.batch_runner)")
+    sp = sub.add_parser("run", help="run one closed-loop parameter file (ffr.loop.batch)")
     sp.add_argument("params", metavar="PARAMS.yaml")
     sp.add_argument("--out", required=True, metavar="DIR")
     sp.set_defaults(func=cmd_run)
 
-    sp = sub.add_parser("campaign", help="run a campaign (ffr.campaign); arguments are passed on",
+    sp = sub.add_parser("campaign", help="run a campaign (ffr.loop.campaign); arguments are passed on",
                         add_help=False)
     sp.add_argument("campaign_args", nargs=argparse.REMAINDER)
     sp.set_defaults(func=cmd_campaign)
@@ -289,7 +289,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["campaign"]:
-        # everything after 'campaign' belongs to ffr.campaign, options included (argparse's
+        # everything after 'campaign' belongs to ffr.loop.campaign, options included (argparse's
         # REMAINDER would refuse a leading option here)
         args = argparse.Namespace(func=cmd_campaign, campaign_args=argv[1:])
     else:
@@ -300,7 +300,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"ffr-sim: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except Exception as exc:  # noqa: BLE001 - only the project's user-facing errors are caught
-        from .simulation import IntegrationError
+        from ffr.engine.simulation import IntegrationError
 
         if isinstance(exc, IntegrationError):
             print(f"ffr-sim: simulation failed: {exc}", file=sys.stderr)

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..validation_result import CaseResult
-from .cases import ALL_CASES
+from ffr.validation.result import CaseResult
+from ffr.validation.cases import ALL_CASES
 
 
 def run_suite(plots_dir: str | Path | None = None, quick: bool = False) -> list[CaseResult]:

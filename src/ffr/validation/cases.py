@@ -10,11 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..beam_element import BeamSection
-from ..multibody import MultibodySystem
-from ..rotations import expm_so3, logm_so3
-from ..simulation import IntegratorSettings, Simulation, linearised_frequencies_hz
-from ..validation_result import CaseResult
+from ffr.engine.beam_element import BeamSection
+from ffr.engine.multibody import MultibodySystem
+from ffr.geometry.rotations import expm_so3, logm_so3
+from ffr.engine.simulation import IntegratorSettings, Simulation, linearised_frequencies_hz
+from ffr.validation.result import CaseResult
 
 BETA_L = (1.875104069, 4.694091133, 7.854757438)  # clamped-free Euler-Bernoulli (Blevins)
 
@@ -353,7 +353,7 @@ def slider_crank(plots: Path | None, quick: bool) -> list[CaseResult]:
 
 def spherical_beam(plots: Path | None, quick: bool) -> list[CaseResult]:
     """Cardona's spherical-jointed beam: spin rate after the 10.2 s torque vs the rigid rod, energy."""
-    from ..model_file import load_model
+    from ffr.models.model_file import load_model
 
     lm = load_model("spherical_beam")
     sim = lm.simulation()
@@ -426,7 +426,7 @@ def _spin_up(kind: str, n_el: int, dt: float, t_end: float):
     ti = s.node_index(tip)
     rec = []
     diverged = False
-    from ..simulation import IntegrationError
+    from ffr.engine.simulation import IntegrationError
     try:
         while sim.t < t_end - 1e-9:
             sim.step(50)
@@ -480,7 +480,7 @@ def spin_up_beam(plots: Path | None, quick: bool) -> list[CaseResult]:
 # ---------------------------------------------------------------------------------------------
 def satellites(plots: Path | None, quick: bool) -> list[CaseResult]:
     """Chaser and stack: clamped panel frequencies vs Euler-Bernoulli, inertia vs Eqs. 18 and 20."""
-    from ..satellite_models import J_CHASER, J_STACK, build, chaser_spec, stack_spec, panel_section
+    from ffr.models.satellites import J_CHASER, J_STACK, build, chaser_spec, stack_spec, panel_section
 
     out = []
     for elements in (1, 3, 5):
@@ -524,8 +524,8 @@ ALL_CASES = (beam_frequencies, beam_statics, rigid_invariance, rigid_body_conser
 
 def bdf_cross_check(plots: Path | None, quick: bool) -> list[CaseResult]:
     """Generalised-alpha (1 ms) against scipy's BDF at rtol 1e-9 on the torqued chaser (Table 1 case 1)."""
-    from .. import bdf_crosscheck
-    from ..satellite_models import build, chaser_spec
+    from ffr.validation import bdf_crosscheck
+    from ffr.models.satellites import build, chaser_spec
 
     sat = build(chaser_spec(elements=1, omega0_deg_s=(2, 2, 2)))
     sat.system.loads[sat.control_load].vector[3:6] = [20.0, -10.0, 5.0]

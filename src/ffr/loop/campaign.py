@@ -1,0 +1,404 @@
+"""The connected-phase campaign of the paper's Table 2 and Figure 12, run across processes.
+
+``ffr-sim campaign table2 --out DIR [--workers N] [--scheduler ADDRESS] [--duration S]
+[--hub-model lumped|rigid] [--plant flexible|rigid] [--only ID,ID,...]`` runs every combination of
+
+* five control strategies (the rows of Table 2, ``STRATEGIES``),
+* three initial stack rates (3.5 deg/s about all axes, 1.5 deg/s about all axes, 3.5 deg/s
+  about z only, ``INITIAL_RATES``),
+* four torque limits: the paper's 25, 50 and 100 N m, and the 10 N m sensitivity case,
+
+on the docked stack (Eq. 20), 60 runs, and writes ``DIR/table2.md``, ``DIR/table2.csv``,
+``DIR/runs.json`` and ``DIR/figure12_rate_vs_limit_<hub>.png``. Runs go to a local process pool by
+default, or to a Dask distributed scheduler with ``--scheduler ADDRESS`` (the ``distributed``
+package is imported only then). Each run is judged by the scenario success criterion
+(``ffr.loop.closed_loop.SettlingCriterion``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterable, Sequence
+
+import numpy as np
+from tqdm import tqdm
+
+from ffr.loop.batch import execute, json_ready
+from ffr.loop.closed_loop import SettlingCriterion
+from ffr.scenario.parameters import build_scenario
+from ffr.errors import CampaignError
+
+
+#: Default run length (s); see docs/scenarios.md for the measured wall times behind it.
+DEFAULT_DURATION_S = 600.0
+TORQUE_LIMITS_NM = (25.0, 50.0, 100.0)
+SENSITIVITY_LIMIT_NM = 10.0
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """One row of Table 2: a guidance profile and a control strategy/law."""
+
+    key: str
+    label: str
+    guidance: dict[str, Any]
+    controller: dict[str, Any]
+
+
+_DETUMBLE_REORIENT = {"profile": "detumbling_reorientation", "commanded_pseudo_angles_deg": [0.0, 0.0, 0.0],
+                      "phase_rate_threshold_deg_s": 0.2}
+
+STRATEGIES: tuple[Strategy, ...] = (
+    Strategy("rate_p", "Rate control [P controller]",
+             {"profile": "detumbling", "angle_reference": "none"}, {"strategy": "rate_only", "law": "pd"}),
+    Strategy("full_state_pd", "Full state control [PD controller]",
+             _DETUMBLE_REORIENT, {"strategy": "full_state", "law": "pd"}),
+    Strategy("full_state_indi", "Full state control [INDI controller]",
+             _DETUMBLE_REORIENT, {"strategy": "full_state", "law": "indi"}),
+    Strategy("rate_full_state_pd", "Rate + Full state control [PD controller]",
+             _DETUMBLE_REORIENT, {"strategy": "rate_then_full_state", "law": "pd"}),
+    Strategy("rate_full_state_indi", "Rate + Full state control [INDI controller]",
+             _DETUMBLE_REORIENT, {"strategy": "rate_then_full_state", "law": "indi"}),
+)
+
+#: Initial stack rates (deg/s): key -> (column label, rates).
+INITIAL_RATES: dict[str, tuple[str, tuple[float, float, float]]] = {
+    "3.5_all": ("omega = 3.5 deg/s [all axes]", (3.5, 3.5, 3.5)),
+    "1.5_all": ("omega = 1.5 deg/s [all axes]", (1.5, 1.5, 1.5)),
+    "3.5_z": ("omega = 3.5 deg/s [Z-axis only]", (0.0, 0.0, 3.5)),
+}
+
+
+#: Seconds to wait for a Dask scheduler to answer before the campaign gives up.
+DASK_CONNECT_TIMEOUT_S = 10.0
+
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One campaign run: identity and the full parameter file content it runs."""
+
+    run_id: str
+    strategy: str
+    rates: str
+    limit_nm: float
+    hub_model: str
+    parameters: dict[str, dict[str, Any]]
+
+
+def stack_parameters(strategy: Strategy, rates_deg_s: Sequence[float], limit_nm: float, duration_s: float,
+                     hub_model: str = "lumped", plant: str = "flexible") -> dict[str, dict[str, Any]]:
+    """The parameter file (node -> ros__parameters) of one Table 2 run on the stack."""
+    return {
+        "ffr_plant_node": {"ros__parameters": {
+            "model": "stack", "plant": plant, "hub_model": hub_model, "inertia": "consistent",
+            "panel_elements": 1, "envisat_elements": 5, "initial_rates_deg_s": [float(v) for v in rates_deg_s],
+            "dt": 1e-3, "rho_inf": 0.9, "duration_s": float(duration_s),
+        }},
+        "guidance_node": {"ros__parameters": dict(strategy.guidance)},
+        "controller_node": {"ros__parameters": {
+            **strategy.controller, "gain_preset": "stack", "torque_limit_nm": float(limit_nm), "control_rate_hz": 100.0,
+        }},
+    }
+
+
+HUB_CHOICES = {"lumped": ("lumped",), "rigid": ("rigid",), "both": ("lumped", "rigid")}
+
+
+def table2_runs(duration_s: float = DEFAULT_DURATION_S, hub_model: str = "lumped", plant: str = "flexible") -> list[RunSpec]:
+    """All 60 runs per hub model: 5 strategies x 3 initial rates x (25, 50, 100 N m and 10 N m).
+
+    ``hub_model`` is ``lumped``, ``rigid`` or ``both`` (120 runs). Run ids read
+    ``<hub>__<strategy>__<rates>__<limit>Nm``.
+    """
+    if hub_model not in HUB_CHOICES:
+        raise CampaignError(f"--hub-model {hub_model!r} is not allowed; allowed: {', '.join(HUB_CHOICES)}")
+    runs = []
+    for hub in HUB_CHOICES[hub_model]:
+        for strategy in STRATEGIES:
+            for rates_key, (_, rates) in INITIAL_RATES.items():
+                for limit in (SENSITIVITY_LIMIT_NM,) + TORQUE_LIMITS_NM:
+                    run_id = f"{hub}__{strategy.key}__{rates_key}__{limit:g}Nm"
+                    runs.append(RunSpec(run_id, strategy.key, rates_key, limit, hub,
+                                        stack_parameters(strategy, rates, limit, duration_s, hub, plant)))
+    return runs
+
+
+#: Per-run outcome kept for the Figure 12 plot: rates decimated to this many ticks per sample.
+HISTORY_DECIMATION = 10
+
+
+def execute_run(spec: RunSpec) -> dict[str, Any]:
+    """Run one campaign case in this process; returns its summary and a decimated rate history.
+
+    Top-level so that process pools and Dask workers can pickle it.
+    """
+    result = execute(build_scenario(spec.parameters))
+    series = result.series
+    summary = json_ready(result.summary)
+    return {
+        "run_id": spec.run_id, "strategy": spec.strategy, "rates": spec.rates, "limit_nm": spec.limit_nm,
+        "hub_model": spec.hub_model,
+        "summary": summary,
+        "history_t": series.t[::HISTORY_DECIMATION].tolist(),
+        "history_omega": series.omega[::HISTORY_DECIMATION].tolist(),
+    }
+
+
+def run_local(runs: Sequence[RunSpec], workers: int, progress: Callable[[dict[str, Any]], None]) -> list[dict[str, Any]]:
+    """Run on a local process pool of ``workers`` processes (1: in this process)."""
+    results = []
+    if workers <= 1:
+        for spec in runs:
+            results.append(execute_run(spec))
+            progress(results[-1])
+        return results
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(execute_run, spec) for spec in runs]
+        for future in as_completed(futures):
+            results.append(future.result())
+            progress(results[-1])
+    return results
+
+
+def run_dask(runs: Sequence[RunSpec], scheduler: Any, progress: Callable[[dict[str, Any]], None]) -> list[dict[str, Any]]:
+    """Run on a Dask distributed cluster; ``scheduler`` is an address or a ``distributed`` cluster."""
+    try:
+        from distributed import Client, as_completed as dask_completed
+    except ImportError:
+        raise CampaignError(
+            f"--scheduler {scheduler!r} needs the 'distributed' package (Dask), which is not installed; "
+            "allowed: run without --scheduler (local process pool)"
+        ) from None
+    results = []
+    try:
+        client = Client(scheduler, timeout=DASK_CONNECT_TIMEOUT_S)
+    except OSError as exc:
+        raise CampaignError(
+            f"--scheduler {scheduler!r} is not allowed: no Dask scheduler answered there within "
+            f"{DASK_CONNECT_TIMEOUT_S:g} s ({exc}); allowed: the address of a running scheduler, e.g. tcp://HOST:8786"
+        ) from None
+    with client:
+        futures = client.map(execute_run, list(runs), pure=False)
+        for future in dask_completed(futures):
+            results.append(future.result())
+            progress(results[-1])
+    return results
+
+
+def run_campaign(runs: Sequence[RunSpec], workers: int | None = None, scheduler: Any = None,
+                 show_progress: bool = True) -> list[dict[str, Any]]:
+    """Run every spec (local pool, or Dask when ``scheduler`` is given) in the order given."""
+    workers = workers or os.cpu_count() or 1
+    bar = tqdm(total=len(runs), unit="run", desc="table2", disable=not show_progress, dynamic_ncols=True)
+
+    def progress(result: dict[str, Any]) -> None:
+        bar.set_postfix_str(result["run_id"], refresh=False)
+        bar.update(1)
+
+    try:
+        results = run_dask(runs, scheduler, progress) if scheduler is not None else run_local(runs, workers, progress)
+    finally:
+        bar.close()
+    order = {spec.run_id: i for i, spec in enumerate(runs)}
+    return sorted(results, key=lambda r: order[r["run_id"]])
+
+
+def _fmt(value: Any, digits: int = 3) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
+def verdict(summary: dict[str, Any]) -> str:
+    return "PASS" if summary.get("settled") else "FAIL"
+
+
+CSV_COLUMNS = (
+    "run_id", "hub_model", "strategy", "initial_rates", "torque_limit_nm", "result", "settle_time_s",
+    "final_rate_error_deg_s", "final_angle_error_deg", "peak_rate_deg_s", "peak_torque_nm", "saturation_fraction",
+    "peak_tip_deflection_m", "energy_drift_rel", "sim_time_s", "wall_time_s", "stopped_early", "note",
+)
+
+
+def write_csv(results: Sequence[dict[str, Any]], path: Path) -> None:
+    with path.open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(CSV_COLUMNS)
+        for r in results:
+            s = r["summary"]
+            writer.writerow([
+                r["run_id"], r["hub_model"], r["strategy"], r["rates"], r["limit_nm"], verdict(s), s.get("settle_time_s"),
+                s.get("final_rate_error_deg_s"), s.get("final_angle_error_deg"), s.get("peak_rate_deg_s"),
+                s.get("peak_torque_nm"), s.get("saturation_fraction"), s.get("peak_tip_deflection_m"),
+                s.get("energy_drift_rel"), s.get("sim_time_s"), s.get("wall_time_s"), s.get("stopped_early"),
+                s.get("note", ""),
+            ])
+
+
+def _cell(summary: dict[str, Any]) -> str:
+    if summary.get("settled"):
+        return f"PASS ({_fmt(summary.get('settle_time_s'), 4)} s)"
+    if summary.get("stopped_early"):
+        return f"FAIL ({summary.get('failure')} at {_fmt(summary.get('stop_time_s'), 3)} s)"
+    note = str(summary.get("note", ""))
+    if note.startswith("within tolerance only"):
+        held = note.split("last ")[-1].split(" s")[0]
+        return f"FAIL (in tolerance for the last {held} s only)"
+    angle = summary.get("final_angle_error_deg")
+    angle_text = f", angle err {_fmt(angle, 2)} deg" if isinstance(angle, float) and math.isfinite(angle) else ""
+    return f"FAIL (rate err {_fmt(summary.get('final_rate_error_deg_s'), 2)} deg/s{angle_text})"
+
+
+def write_markdown(results: Sequence[dict[str, Any]], path: Path, meta: dict[str, Any]) -> None:
+    """Per hub model, the Table 2 layout (strategy rows, rate x limit columns); then one line per run."""
+    lines = [
+        "# Table 2 campaign: connected phase (stack)",
+        "",
+        f"Plant `{meta['plant']}`, {meta['duration_s']:g} s simulated per run, "
+        f"{len(results)} runs in {meta['wall_time_s']:.0f} s wall time ({meta['executor']}).",
+        f"Criterion: every axis |omega - omega_R| < {meta['criterion']['rate_tol_deg_s']:g} deg/s and "
+        f"|theta - theta_R| < {meta['criterion']['angle_tol_deg']:g} deg (where an angle is commanded), held "
+        f"for the last {meta['criterion']['hold_s']:g} s or more. A cell gives the result and the settle "
+        "time, the final rate error, or how and when the run was stopped.",
+    ]
+    for hub in sorted({r["hub_model"] for r in results}):
+        group = [r for r in results if r["hub_model"] == hub]
+        by_key = {(r["strategy"], r["rates"], r["limit_nm"]): r for r in group}
+        limits = sorted({r["limit_nm"] for r in group})
+        rate_keys = [k for k in INITIAL_RATES if any(r["rates"] == k for r in group)]
+        passed = sum(1 for r in group if r["summary"].get("settled"))
+        lines += ["", f"## Hub model `{hub}`: {passed} of {len(group)} runs PASS", ""]
+        lines.append("| strategy | " + " | ".join(f"{INITIAL_RATES[k][0]}, +/-{lim:g} N m" for k in rate_keys for lim in limits) + " |")
+        lines.append("|" + " --- |" * (1 + len(rate_keys) * len(limits)))
+        for strategy in STRATEGIES:
+            cells = [_cell(by_key[(strategy.key, k, lim)]["summary"]) if (strategy.key, k, lim) in by_key else ""
+                     for k in rate_keys for lim in limits]
+            if any(cells):
+                lines.append(f"| {strategy.label} | " + " | ".join(cells) + " |")
+    lines += ["", "## Runs", "",
+              "| run | result | settle (s) | final rate err (deg/s) | final angle err (deg) | peak rate (deg/s) | "
+              "peak torque (N m) | saturated | peak tip (m) | wall (s) | note |",
+              "|" + " --- |" * 11]
+    for r in results:
+        s = r["summary"]
+        lines.append(
+            f"| {r['run_id']} | {verdict(s)} | {_fmt(s.get('settle_time_s'), 4)} | {_fmt(s.get('final_rate_error_deg_s'))} | "
+            f"{_fmt(s.get('final_angle_error_deg'))} | {_fmt(s.get('peak_rate_deg_s'))} | {_fmt(s.get('peak_torque_nm'))} | "
+            f"{_fmt(s.get('saturation_fraction'), 2)} | {_fmt(s.get('peak_tip_deflection_m'))} | {_fmt(s.get('wall_time_s'), 3)} | "
+            f"{s.get('note', '')} |"
+        )
+    path.write_text("\n".join(lines) + "\n")
+
+
+def write_figure12(results: Sequence[dict[str, Any]], out_dir: Path) -> list[str]:
+    """Per hub model: rate-control detumbling from 3.5 deg/s about all axes, one line per torque limit.
+
+    When every 3.5 deg/s all-axes run of a hub model was stopped early (nothing to plot), the
+    initial rate whose runs lasted longest is shown instead.
+    """
+    from ffr.report.plots import plot_rate_vs_limit
+
+    files = []
+    for hub in sorted({r["hub_model"] for r in results}):
+        chosen = [r for r in results if r["hub_model"] == hub and r["strategy"] == "rate_p"]
+        if not chosen:
+            continue
+        def reach(key: str) -> float:
+            return min(float(r["summary"].get("sim_time_s") or 0.0) for r in chosen if r["rates"] == key)
+
+        keys = [k for k in INITIAL_RATES if any(r["rates"] == k for r in chosen)]
+        longest = max(reach(k) for k in keys)
+        rates_key = next(k for k in keys if reach(k) == longest)
+        histories = {
+            r["limit_nm"]: (np.asarray(r["history_t"]), np.asarray(r["history_omega"]).reshape(-1, 3))
+            for r in chosen if r["rates"] == rates_key
+        }
+        files.append(plot_rate_vs_limit(
+            histories, out_dir / f"figure12_rate_vs_limit_{hub}.png",
+            f"Stack ({hub} hub), rate-control detumbling from {INITIAL_RATES[rates_key][0]}",
+        ))
+    return files
+
+
+def write_outputs(results: Sequence[dict[str, Any]], out_dir: Path, meta: dict[str, Any]) -> list[str]:
+    """table2.csv, table2.md, runs.json (summaries without histories) and the Figure 12 plots."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_csv(results, out_dir / "table2.csv")
+    write_markdown(results, out_dir / "table2.md", meta)
+    runs = [{k: v for k, v in r.items() if not k.startswith("history_")} for r in results]
+    (out_dir / "runs.json").write_text(json.dumps({"meta": meta, "runs": runs}, indent=2) + "\n")
+    return ["table2.csv", "table2.md", "runs.json"] + write_figure12(results, out_dir)
+
+
+def _select(runs: list[RunSpec], only: str | None) -> list[RunSpec]:
+    if not only:
+        return runs
+    wanted = [w.strip() for w in only.split(",") if w.strip()]
+    known = {r.run_id: r for r in runs}
+    unknown = [w for w in wanted if w not in known]
+    if unknown:
+        raise CampaignError(f"--only {','.join(unknown)} is not allowed; allowed: run ids such as {runs[0].run_id} "
+                            "(strategy__rates__limit, see table2.csv)")
+    return [known[w] for w in wanted]
+
+
+def table2(out_dir: Path, workers: int | None = None, scheduler: Any = None, duration_s: float = DEFAULT_DURATION_S,
+           hub_model: str = "lumped", plant: str = "flexible", only: str | None = None,
+           show_progress: bool = True) -> dict[str, Any]:
+    """Run the Table 2 campaign (or the ``only`` subset) and write its outputs; returns the meta record."""
+    if not (math.isfinite(duration_s) and duration_s > 0.0):
+        raise CampaignError(f"--duration {duration_s!r} is not allowed; allowed: a positive number of seconds")
+    runs = _select(table2_runs(duration_s, hub_model, plant), only)
+    # check every parameter set before any process starts
+    for spec in runs:
+        build_scenario(spec.parameters)
+    start = time.perf_counter()
+    results = run_campaign(runs, workers, scheduler, show_progress)
+    wall = time.perf_counter() - start
+    meta = {
+        "campaign": "table2", "hub_model": hub_model, "plant": plant, "duration_s": duration_s,
+        "runs": len(results), "passed": sum(1 for r in results if r["summary"].get("settled")),
+        "wall_time_s": wall, "executor": f"dask scheduler {scheduler}" if scheduler is not None else
+        f"local pool of {workers or os.cpu_count() or 1} processes",
+        "criterion": asdict(SettlingCriterion()),
+    }
+    meta["files"] = write_outputs(results, Path(out_dir), meta)
+    return meta
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="ffr-sim campaign", description="Run a control campaign on the stack.")
+    p.add_argument("name", choices=("table2",), help="campaign: table2 (the paper's Table 2 grid and Figure 12)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.add_argument("--workers", type=int, default=None, metavar="N", help="local processes (default: all cores)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="Dask distributed scheduler address")
+    p.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, metavar="S",
+                   help=f"simulated seconds per run (default {DEFAULT_DURATION_S:g})")
+    p.add_argument("--hub-model", choices=tuple(HUB_CHOICES), default="lumped",
+                   help="stack hub model: lumped (paper-faithful, Eqs. 21-23, default), rigid, or both (120 runs)")
+    p.add_argument("--plant", choices=("flexible", "rigid"), default="flexible", help="plant (default flexible)")
+    p.add_argument("--only", default=None, metavar="ID,ID", help="run only these run ids")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def main(argv: Iterable[str] | None = None) -> int:
+    """``ffr-sim campaign ...`` entry point; returns the exit code (0 done)."""
+    args = build_parser().parse_args(list(argv) if argv is not None else None)
+    if args.workers is not None and args.workers < 1:
+        raise CampaignError(f"--workers {args.workers} is not allowed; allowed: an integer >= 1")
+    meta = table2(Path(args.out), args.workers, args.scheduler, args.duration, args.hub_model, args.plant,
+                  args.only, not args.no_progress)
+    print(f"table2: {meta['passed']}/{meta['runs']} runs settled; {meta['wall_time_s']:.0f} s wall; outputs in {args.out}")
+    return 0
