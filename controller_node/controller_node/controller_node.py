@@ -1,7 +1,7 @@
 """ROS 2 node `controller_node`: attitude control law and saturation of a scenario.
 
 It builds the control law (PD / NDI / INDI with the rate-damping mode switch) and the actuator
-saturation with ``ffr.controller_factory`` from its section of the scenario file. When both
+saturation with ``ffr.scenario.factory`` from its section of the scenario file. When both
 ``plant/state`` and ``guidance/reference`` of control tick k have arrived (in either order) it
 does what the batch loop does at that tick: compute the command from the state it received,
 saturate it, tell the law the applied torque, and publish the saturated torque on
@@ -20,7 +20,7 @@ import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
 
-from ffr.controller_factory import build_controller, build_saturation, control_period, refuse_sensor_keys
+from ffr.scenario.factory import build_controller, build_saturation, control_period, refuse_sensor_keys
 from ffr_msgs.msg import ControllerStatus, PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
 from ffr_plant_node import contract, wire

@@ -31,8 +31,8 @@ if TYPE_CHECKING:
 
     from rclpy.publisher import Publisher
 
-    from ffr.guidance import Reference
-    from ffr.plant_interface import HubState
+    from ffr.gnc.guidance import Reference
+    from ffr.plant.interface import HubState
     from ffr_plant_node.wire import DecodedPlantState, DecodedReference
 
 # Default topic names (relative: they resolve in the node's namespace and can be remapped
@@ -166,7 +166,7 @@ def plant_state_msg(state: HubState, tick: int, t_ns: int, frame_id: str) -> Pla
 
 def hub_state_from_msg(msg: PlantState) -> HubState:
     """ffr HubState of a PlantState message (time from its stamp)."""
-    from ffr.plant_interface import HubState
+    from ffr.plant.interface import HubState
     return HubState(
         t=seconds_from_stamp(msg.header.stamp), q_BN=array4(msg.q_bn),
         omega_BN_B=array3(msg.omega_bn_b), omega_dot_BN_B=array3(msg.omega_dot_bn_b),
@@ -175,14 +175,14 @@ def hub_state_from_msg(msg: PlantState) -> HubState:
 
 def hub_state_of(decoded: DecodedPlantState) -> HubState:
     """ffr HubState of a PlantState unpacked by ``wire.decode_plant_state``."""
-    from ffr.plant_interface import HubState
+    from ffr.plant.interface import HubState
     return HubState(t=decoded.stamp_ns / NS_PER_S, q_BN=decoded.q_BN, omega_BN_B=decoded.omega_BN_B,
                     omega_dot_BN_B=decoded.omega_dot_BN_B, theta_pseudo=decoded.theta_pseudo)
 
 
 def reference_of(decoded: DecodedReference) -> Reference:
     """ffr Reference of a Reference message unpacked by ``wire.decode_reference``."""
-    from ffr.guidance import Reference
+    from ffr.gnc.guidance import Reference
     return Reference(t=decoded.stamp_ns / NS_PER_S, omega_RN_R=decoded.omega_RN_R, theta_R=decoded.theta_R,
                      q_RN=decoded.q_RN, omega_dot_RN_R=decoded.omega_dot_RN_R, phase=decoded.phase)
 
@@ -224,7 +224,7 @@ def reference_msg(ref: Reference, tick: int, t_ns: int, frame_id: str) -> Refere
 
 def reference_from_msg(msg: ReferenceMsg) -> Reference:
     """ffr Reference of a Reference message."""
-    from ffr.guidance import Reference
+    from ffr.gnc.guidance import Reference
     return Reference(
         t=seconds_from_stamp(msg.header.stamp), omega_RN_R=array3(msg.omega_rn_r),
         theta_R=array3(msg.theta_pseudo_r), q_RN=array4(msg.q_rn),

@@ -1,7 +1,7 @@
 """Declare a node's parameters with descriptions and ranges, and hand them to the ffr checks.
 
 Each node declares every key its section of a scenario file may hold (the keys that
-``ffr.scenario_params`` and ``ffr.controller_factory`` accept, plus the node's own topic and
+``ffr.scenario.parameters`` and ``ffr.scenario.factory`` accept, plus the node's own topic and
 command-line keys) with a ``ParameterDescriptor`` that says what the key is and what values are
 allowed. Values are declared with dynamic typing so that ``3`` and ``3.0`` are both accepted as
 the batch runner accepts them; the values then go through the same checking code as in the
@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.parameter import Parameter
 
-from ffr.scenario_params import ROS_NODE_KEYS
+from ffr.scenario.parameters import ROS_NODE_KEYS
 
 if TYPE_CHECKING:
     from collections.abc import Iterable
@@ -138,7 +138,7 @@ def log_configuration(node: Node, values: dict[str, Any], specs: Iterable[Parame
     node.get_logger().info('configuration:\n' + '\n'.join(lines))
 
 
-# Descriptions of the guidance and controller keys that ffr.controller_factory reads.
+# Descriptions of the guidance and controller keys that ffr.scenario.factory reads.
 GUIDANCE_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec('profile', 'guidance profile', 'synchronisation, detumbling, detumbling_reorientation, reorientation'),
     ParameterSpec('target_inertia', 'principal inertia of the tumbling target, kg m^2 (Eq. 17 default)',
@@ -181,7 +181,7 @@ CONTROLLER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec('control_rate_hz', 'control rate, Hz', 'a number > 0 whose period is a whole number of plant steps'),
 )
 
-# The sensor model's keys (ffr.controller_factory.SENSOR_KEYS), read by the plant node: the plant
+# The sensor model's keys (ffr.scenario.factory.SENSOR_KEYS), read by the plant node: the plant
 # emulates the sensors and publishes the measured state.
 SENSOR_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec('sensor_rate_noise_std_deg_s', 'rate sensor white noise, deg/s', 'a number >= 0'),
@@ -199,7 +199,7 @@ QOS_DEPTH_SPEC = ParameterSpec(
 
 def library_section(values: dict[str, Any], node_only: Iterable[ParameterSpec] = ()) -> dict[str, Any]:
     """The declared values that ``ffr``'s builders read: without topic names, the ROS-only keys
-    (``ffr.scenario_params.ROS_NODE_KEYS``), ``wait_for_subscribers`` and the node's own keys
+    (``ffr.scenario.parameters.ROS_NODE_KEYS``), ``wait_for_subscribers`` and the node's own keys
     `node_only`."""
     own = {spec.name for spec in node_only} | {'wait_for_subscribers'}
     return {key: value for key, value in values.items()

@@ -1,11 +1,11 @@
 """ROS 2 node `ffr_plant_node`: integrates the spacecraft plant of a scenario and publishes its states.
 
-The node holds no physics: it builds the plant with ``ffr.scenario_params`` from its section of
+The node holds no physics: it builds the plant with ``ffr.scenario.parameters`` from its section of
 the scenario file and calls ``hub_state`` / ``advance`` / ``energy`` / ``panel_tips`` at each
 control tick, as the batch runner does.
 
 Sensors: as a HIL plant simulator it also emulates the hub sensors. The ``sensor_*`` keys of its
-section build an ``ffr.sensor_model.SensorModel`` (``ffr.controller_factory.build_sensor``,
+section build an ``ffr.plant.sensors.SensorModel`` (``ffr.scenario.factory.build_sensor``,
 noise, bias, whole-tick delay), measured once per control tick; ``plant/state`` and
 ``plant/imu`` carry the measured state, so guidance, controller and an external flight computer
 see what the batch loop's guidance and law see. With a sensor that is not ideal the true state
@@ -51,9 +51,9 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
-from ffr.controller_factory import ParameterError, build_sensor, control_period
-from ffr.satellite_models import inertia_warnings
-from ffr.scenario_params import FAULT_POLICIES, PLANT_KEYS, TIMING_MODES, build_plant, parse_plant_section
+from ffr.scenario.factory import ParameterError, build_sensor, control_period
+from ffr.models.satellites import inertia_warnings
+from ffr.scenario.parameters import FAULT_POLICIES, PLANT_KEYS, TIMING_MODES, build_plant, parse_plant_section
 from ffr_msgs.msg import Energy, PanelStates, PlantState
 from ffr_plant_node import contract, wire
 from ffr_plant_node.node_parameters import (
@@ -72,12 +72,12 @@ from ffr_plant_node.node_process import StopFlag, run_node_process
 from ffr_plant_node.torque_check import FUTURE, MALFORMED, STALE, TorqueVerdict, check_torque
 
 if TYPE_CHECKING:
-    from ffr.plant_interface import HubState
+    from ffr.plant.interface import HubState
 
 NODE_NAME = 'ffr_plant_node'
 TIMEOUT_FAULT = 'timeout'
 
-# The section keys of ffr.scenario_params, described for the parameter descriptors.
+# The section keys of ffr.scenario.parameters, described for the parameter descriptors.
 SECTION_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec('model', 'spacecraft model', 'chaser (Eq. 18), stack (Eq. 20)'),
     ParameterSpec('plant', 'plant kind', 'flexible (multibody with panels), rigid (one body, same total inertia)'),

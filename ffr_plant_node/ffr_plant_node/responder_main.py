@@ -7,7 +7,7 @@ import rclpy
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
-from ffr.controller_factory import ParameterError
+from ffr.scenario.factory import ParameterError
 from ffr_plant_node import contract
 from ffr_plant_node.node_parameters import NodeParameterError
 from ffr_plant_node.node_process import StopFlag, run_node_process

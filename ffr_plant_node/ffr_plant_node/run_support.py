@@ -1,11 +1,11 @@
 """What the run scripts need around the nodes: check a scenario file, and turn a bag into results.
 
 ``python -m ffr_plant_node.run_support check PARAMS.yaml`` checks the whole file with the batch
-runner's own code (``ffr.scenario_params.build_scenario``) and prints the values the script
+runner's own code (``ffr.scenario.parameters.build_scenario``) and prints the values the script
 needs as shell assignments. ``python -m ffr_plant_node.run_support summarise --bag BAG --params
 PARAMS.yaml --out DIR [--report plant_report.json]`` reads a run's bag back into an
-``ffr.closed_loop.TimeSeries`` and writes timeseries.npz, summary.json and the plots with
-``ffr.batch_runner.write_outputs``, so a ROS run and a batch run are summarised by the same code.
+``ffr.loop.closed_loop.TimeSeries`` and writes timeseries.npz, summary.json and the plots with
+``ffr.loop.batch.write_outputs``, so a ROS run and a batch run are summarised by the same code.
 """
 from __future__ import annotations
 
@@ -19,12 +19,12 @@ from typing import Any
 
 import numpy as np
 
-from ffr.attitude import attitude_error_vector
-from ffr.batch_runner import RunResult, scenario_keys, switch_time, write_outputs
-from ffr.closed_loop import TimeSeries, summarise
-from ffr.controller_factory import ParameterError
-from ffr.satellite_models import inertia_warnings
-from ffr.scenario_params import Scenario, build_scenario, load_parameter_file
+from ffr.geometry.attitude import attitude_error_vector
+from ffr.loop.batch import RunResult, scenario_keys, switch_time, write_outputs
+from ffr.loop.closed_loop import TimeSeries, summarise
+from ffr.scenario.factory import ParameterError
+from ffr.models.satellites import inertia_warnings
+from ffr.scenario.parameters import Scenario, build_scenario, load_parameter_file
 from ffr_plant_node import contract
 from ffr_plant_node.bag_io import BagReadError, open_bag_reader
 
@@ -191,9 +191,9 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
 def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, Any]) -> dict[str, Any]:
     """The batch runner's summary keys for a ROS run, plus the plant node's run report.
 
-    The settling figures come from ``ffr.closed_loop.summarise`` and the switch time from
-    ``ffr.batch_runner.switch_time``; the scenario keys are those ``ffr.batch_runner.execute``
-    adds (``ffr.batch_runner.scenario_keys``), taken from the same parsed scenario.
+    The settling figures come from ``ffr.loop.closed_loop.summarise`` and the switch time from
+    ``ffr.loop.batch.switch_time``; the scenario keys are those ``ffr.loop.batch.execute``
+    adds (``ffr.loop.batch.scenario_keys``), taken from the same parsed scenario.
     """
     config = scenario.plant_config
     series.wall_time_s = float(plant_report.get('wall_time_s', 0.0))

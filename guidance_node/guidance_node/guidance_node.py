@@ -1,6 +1,6 @@
 """ROS 2 node `guidance_node`: publishes the rigid-body attitude reference of every control tick.
 
-It builds the guidance profile with ``ffr.controller_factory.build_guidance`` from its section of
+It builds the guidance profile with ``ffr.scenario.factory.build_guidance`` from its section of
 the scenario file. For each ``plant/state`` message (control tick k) it lets the profile
 observe the state, as the batch loop does (the detumbling profiles latch the attitude they
 hold from it), and publishes ``guidance/reference`` stamped with the state's time and tick.
@@ -27,7 +27,7 @@ import time
 
 from rclpy.node import Node
 
-from ffr.controller_factory import ParameterError, build_guidance, control_period
+from ffr.scenario.factory import ParameterError, build_guidance, control_period
 from ffr_msgs.msg import PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
 from ffr_plant_node import contract, wire

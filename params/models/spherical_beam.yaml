@@ -1,6 +1,6 @@
 # Spherical-jointed 3D beam of Cardona (2000), restated in Singh, Mooij & Gransden (2019),
 # Sec. II.C, test case 2; numbers and their provenance in docs/references.md section 2 and
-# ffr.reference_data.SPHERICAL_BEAM_CARDONA.
+# ffr.validation.reference_data.SPHERICAL_BEAM_CARDONA.
 #
 # Unit reading (docs/references.md): the printed data are read in the consistent mm-tonne-s
 # system (N, N mm, s), converted here to SI:

@@ -1,6 +1,6 @@
 # Spin-up beam of Kane, Ryan & Banerjee (1987): a cantilever on a hub whose rotation about the
 # vertical is prescribed. Numbers and provenance in docs/references.md section 3 and
-# ffr.reference_data.SPIN_UP_BEAM_KANE (the paper itself was not available; the data are those
+# ffr.validation.reference_data.SPIN_UP_BEAM_KANE (the paper itself was not available; the data are those
 # of its code reproductions, luizpancini/AeroBeams.jl test/examples/spinupRobotArm.jl):
 #   length 10 m, root on the spin axis (no hub radius), beam along x
 #   EI = 1.4e4 N m^2, EA = 2.8e7 N, rho A = 1.2 kg/m, rho I = 6e-4 kg m, i.e.
