@@ -387,7 +387,10 @@ def test_factory_overrides_reach_the_objects():
     ("guidance_node", {"profile": "reorientation"}, "guidance_node.commanded_pseudo_angles_deg is required"),
     ("guidance_node", {"target_inertia": [1.0, 1.0, 5.0]}, "guidance_node.target_inertia = [1.0, 1.0, 5.0]"),
     ("guidance_node", {"target_rates_deg_s": "fast"}, "guidance_node.target_rates_deg_s = 'fast'"),
-    ("guidance_node", {"angle_reference": "hold", "profile": "detumbling", "propagation_rtol": 1.0}, None),
+    # every key given is checked, also one the profile does not read (a bad value is a typo either way)
+    ("guidance_node", {"angle_reference": "hold", "profile": "detumbling", "propagation_rtol": 1.0},
+     "guidance_node.propagation_rtol = 1.0"),
+    ("guidance_node", {"angle_reference": "hold", "profile": "detumbling", "propagation_rtol": 1e-9}, None),
 ])
 def test_factory_errors_name_parameter_value_and_allowed(section, params, fragment):
     """Each bad value raises ParameterError whose message names the parameter and its value and
@@ -432,10 +435,15 @@ def test_sensor_keys_in_the_controller_section_are_refused_naming_the_new_sectio
     assert not system.sensor.is_ideal or key == "sensor_seed"
 
 
-def test_factory_accepts_declared_node_level_keys_only():
-    """A key the ROS node reads itself passes only when declared in extra_allowed."""
-    params = {"guidance_node": {}, "controller_node": {"torque_topic": "controller/torque"}}
-    with pytest.raises(ParameterError, match="torque_topic"):
-        build_control_system(params)
-    system = build_control_system(params, extra_allowed=("torque_topic",))
+def test_factory_accepts_topic_keys_and_refuses_node_only_keys():
+    """Topic renames (``*_topic``) belong to every section's schema; a key that only the run
+    scripts set on a node's command line (``wait_for_subscribers``) is refused in a file unless
+    the caller declares it in extra_allowed."""
+    system = build_control_system({"guidance_node": {}, "controller_node": {"torque_topic": "controller/torque"}})
     assert isinstance(system.controller, ModeSwitchController)
+    with pytest.raises(ParameterError, match="controller_node.torque_topic = 'a b'"):
+        build_control_system({"guidance_node": {}, "controller_node": {"torque_topic": "a b"}})
+    params = {"guidance_node": {}, "controller_node": {"wait_for_subscribers": 1}}
+    with pytest.raises(ParameterError, match="unknown parameter.*wait_for_subscribers"):
+        build_control_system(params)
+    build_control_system(params, extra_allowed=("wait_for_subscribers",))

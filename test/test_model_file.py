@@ -157,16 +157,21 @@ def test_yaml_11_exponent_strings_are_read_as_numbers(tmp_path):
     assert all(s.E == 2e11 for s in m.system.bodies[0].mesh.sections)
 
 
-@pytest.mark.parametrize("text,value", [("1e-3", 1e-3), ("2.0e11", 2e11), ("-3E+2", -300.0),
-                                        ("1_000", 1000.0), (".5", 0.5), (".inf", math.inf),
-                                        ("-inf", -math.inf), (7, 7.0)])
-def test_parse_number_accepts_decimal_spellings(text, value):
-    assert parse_number(text) == value
+@pytest.mark.parametrize("text,value", [("1e-3", 1e-3), ("2.0e3", 2e3), ("3E+2", 300.0), (".5", 0.5),
+                                        ("5.", 5.0), ("7", 7.0)])
+def test_numbers_are_read_as_ros_reads_them(tmp_path, text, value):
+    """A plain scalar that ROS's parameter parser reads as a number is one in a model file too
+    (PyYAML alone reads 1e-3 as a string)."""
+    spec = _base_spec()
+    spec["t_end"] = 1.25
+    text_file = yaml.safe_dump(spec, sort_keys=False).replace("t_end: 1.25", f"t_end: {text}")
+    assert load_model(_write(tmp_path, text_file)).t_end == value
 
 
-@pytest.mark.parametrize("text", ["1e3x", "e5", "1.2.3", "nan", "", "0x10", True, None, [1.0]])
-def test_parse_number_rejects_everything_else(text):
-    assert parse_number(text) is None
+@pytest.mark.parametrize("value", ["1e3", "2.0e11", "1_000", True, None, [1.0]])
+def test_parse_number_takes_only_numbers(value):
+    """Quoted numbers are strings (as in ROS parameter files) and never numbers here."""
+    assert parse_number(value) is None
 
 
 def test_overrides_merge_nested_and_dotted_keys():
@@ -207,7 +212,7 @@ def test_unknown_model_name_lists_the_builtin_models():
 
 def test_duplicate_keys_are_errors(tmp_path):
     text = yaml.safe_dump(_base_spec(), sort_keys=False) + "name: again\n"
-    with pytest.raises(ModelFileError, match="duplicate key 'name'"):
+    with pytest.raises(ModelFileError, match="found the key 'name' twice"):
         load_model(_write(tmp_path, text))
 
 
@@ -235,17 +240,18 @@ BAD_INPUTS = [
     (_mutate("bodies.0.section", "stel"), "bodies[0].section", ["'stel'", "['steel']"]),
     (_mutate("bodies.0.nodes", ["root", "X"]), "bodies[0].nodes[1]", ["'X'", "'root'", "'tip'"]),
     (_mutate("bodies.0.type", "shell"), "bodies[0].type", ["'shell'", "beam_chain"]),
-    (_mutate("bodies.0.elements_per_segment", 0), "bodies[0].elements_per_segment", [">= 1"]),
-    (_mutate("bodies.0.modes", 1.5), "bodies[0].modes", ["not an integer"]),
+    (_mutate("bodies.0.elements_per_segment", 0), "bodies[0].elements_per_segment", ["an integer in [1, 1000]"]),
+    (_mutate("bodies.0.modes", 1.5), "bodies[0].modes", ["an integer in [0, 200]", "not a whole number)"]),
     (_mutate("masses.0.mass", -1.0), "masses[0].mass", ["-1.0", ">= 0"]),
     (_mutate("masses.0.mass", [0.1, -0.2, 0.1]), "masses[0].mass", [">= 0"]),
     (_mutate("masses.0.node", "middle"), "masses[0].node", ["'middle'", "known nodes"]),
-    (_mutate("nodes.0.position", "origin"), "nodes[0].position", ["'origin'", "list of 3 numbers"]),
-    (_mutate("nodes.1.position", [1.0, "far", 0.0]), "nodes[1].position[1]", ["'far'", "not a number"]),
+    (_mutate("nodes.0.position", "origin"), "nodes[0].position", ["'origin'", "a list of 3 numbers"]),
+    (_mutate("nodes.1.position", [1.0, "far", 0.0]), "nodes[1].position", ["'far'", "a list of 3 numbers"]),
     (_mutate("nodes.1.name", "root"), "nodes[1]", ["'root'", "twice"]),
     (_mutate("nodes.1.rotation", [[1, 0, 0], [0, 2, 0], [0, 0, 1]]), "nodes[1].rotation",
      ["proper rotation"]),
-    (_mutate("sections.steel.E", -2.1e11), "sections.steel.E", ["> 0"]),
+    (_mutate("sections.steel.E", -2.1e11), "sections.steel.E", ["a number in [100000, 1e+15] Pa"]),
+    (_mutate("sections.steel.E", 1e300), "sections.steel.E", ["a number in [100000, 1e+15] Pa"]),
     (_mutate("sections.steel.poisson", 0.6), "sections.steel.poisson", ["(-1, 0.5)"]),
     (_mutate("sections.steel.shape", "hexagon"), "sections.steel.shape", ["'hexagon'", "circle"]),
     (_mutate("sections.steel.side", _DELETE), "sections.steel", ["missing required key 'side'"]),
@@ -257,10 +263,10 @@ BAD_INPUTS = [
     (_mutate("constraints.0.fix", "everything"), "constraints[0].fix", ["'everything'", "translation"]),
     (_mutate("constraints.0.fix", ["x", "q"]), "constraints[0].fix[1]", ["'q'", "'rz'"]),
     (_mutate("inertia", "exact"), "inertia", ["'exact'", "'lumped'"]),
-    (_mutate("integrator.dt", -1e-3), "integrator.dt", ["> 0"]),
-    (_mutate("integrator.rho_inf", 2.0), "integrator", ["rho_inf"]),
+    (_mutate("integrator.dt", -1e-3), "integrator.dt", ["a number in [1e-07, 1] s"]),
+    (_mutate("integrator.rho_inf", 2.0), "integrator.rho_inf", ["a number in [0, 1]"]),
     (_mutate("integrator.step", 1e-3), "integrator.step", ["unknown key", "'dt'"]),
-    (_mutate("t_end", "long"), "t_end", ["'long'", "not a number"]),
+    (_mutate("t_end", "long"), "t_end", ["'long'", "a number in (0, 86400] s"]),
     (_mutate("outputs", {"track_node": "nowhere"}), "outputs.track_node", ["'nowhere'"]),
     (_mutate("joints", [{"type": "spherical", "nodes": ["root", "tip"]}]), "joints[0]",
      ["same position"]),
@@ -270,7 +276,9 @@ BAD_INPUTS = [
     (_mutate("prescribed", [{"node": "tip", "translation": {"component": "w", "function": 1.0}}]),
      "prescribed[0].translation.component", ["'w'"]),
     (_mutate("bodies", [{"name": "c", "type": "beam_chain", "nodes": ["root", "tip"], "section": "steel",
-                         "elements": 0}]), "bodies[0].elements", [">= 1"]),
+                         "elements": 0}]), "bodies[0].elements", ["an integer in [1, 1000]"]),
+    (_mutate("bodies", [{"name": "c", "type": "beam_chain", "nodes": ["root", "tip"], "section": "steel",
+                         "elements": 100000}]), "bodies[0].elements", ["an integer in [1, 1000]"]),
     (_mutate("template", "rocket"), "template", ["'rocket'", "satellite"]),
     (_mutate("masses.0.node", True), "masses[0].node", ["YAML boolean", "quote"]),
     (_mutate("nodes.1.name", False), "nodes[1].name", ["YAML boolean", "quote"]),
@@ -280,12 +288,13 @@ BAD_INPUTS = [
 @pytest.mark.parametrize("mutation,key_path,fragments", BAD_INPUTS,
                          ids=[b[1] + "-" + str(i) for i, b in enumerate(BAD_INPUTS)])
 def test_bad_input_names_file_and_key_path(tmp_path, mutation, key_path, fragments):
-    """Every bad key or value gives ModelFileError '<file>: <key path>: <problem>'."""
+    """Every bad key or value gives ModelFileError '<file>: <key path>: <problem>' (structure) or
+    '<file>: <key path> = <value> is not allowed; allowed: ...' (a value the schema refuses)."""
     path = _write(tmp_path, mutation(copy.deepcopy(_base_spec())))
     with pytest.raises(ModelFileError) as e:
         load_model(path)
     msg = str(e.value)
-    assert msg.startswith(f"{path.resolve()}: {key_path}: "), msg
+    assert msg.startswith((f"{path.resolve()}: {key_path}: ", f"{path.resolve()}: {key_path} = ")), msg
     for f in fragments:
         assert f in msg, msg
 

@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 import ffr
 
@@ -28,7 +27,10 @@ from ffr.engine.multibody import INERTIA_OPTIONS, ModelError, MultibodySystem
 from ffr.geometry.rotations import rotation_about
 from ffr.engine.simulation import IntegratorSettings, Simulation, rigid_velocity
 from ffr.engine.time_functions import KINDS, TimeFunction, TimeFunctionError
-from ffr.errors import ModelFileError
+from ffr.errors import ModelFileError, ParameterError
+from ffr.schema import model as model_schema
+from ffr.schema.keys import Section
+from ffr.schema.yaml_files import load_yaml_file
 from ffr.models import satellites
 
 __all__ = [
@@ -41,9 +43,6 @@ __all__ = [
     "parse_number",
 ]
 
-TOP_LEVEL_KEYS = ("name", "description", "inertia", "integrator", "t_end", "sections", "nodes",
-                  "bodies", "masses", "joints", "constraints", "prescribed", "loads", "initial",
-                  "outputs")
 TEMPLATES = ("satellite",)
 BODY_TYPES = ("beam", "beam_chain")
 SECTION_SHAPES = ("circle", "square", "properties")
@@ -52,12 +51,6 @@ FIX_COMPONENTS = ("x", "y", "z", "rx", "ry", "rz")
 JOINT_TYPES = ("spherical",)
 LOAD_FRAMES = ("inertial", "node")
 DEFAULT_T_END = 10.0
-
-# A decimal number as written by people: PyYAML (YAML 1.1) resolves `1e-3` and `2.0e11` without a
-# sign in the exponent to str, so numeric fields accept strings that match this strictly.
-_NUMBER_RE = re.compile(r"^[-+]?(\d[\d_]*(\.\d*)?|\.\d+)([eE][-+]?\d+)?$")
-_INF_WORDS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, "inf": math.inf,
-              "+inf": math.inf, "-inf": -math.inf}
 
 
 
@@ -112,36 +105,11 @@ def resolve_model_path(name_or_path: str | Path) -> Path:
 
 
 # -- YAML reading -----------------------------------------------------------------------------
-class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicate keys (PyYAML would silently keep the last one)."""
-
-
-def _construct_mapping(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    loader.flatten_mapping(node)
-    out: dict = {}
-    for key_node, value_node in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in out:
-            raise yaml.constructor.ConstructorError(
-                "while constructing a mapping", node.start_mark,
-                f"found duplicate key {key!r}", key_node.start_mark)
-        out[key] = loader.construct_object(value_node, deep=deep)
-    return out
-
-
-_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
 def read_yaml(path: Path) -> dict:
-    """The top-level mapping of a YAML file (duplicate keys are errors)."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ModelFileError(f"{path}: cannot read the file ({exc.strerror})") from None
-    try:
-        data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - SafeLoader subclass
-    except yaml.YAMLError as exc:
-        raise ModelFileError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
+    """The top-level mapping of a model file, read as ROS reads parameter files
+    (``ffr.schema.yaml_files``: numbers like ``2.0e11`` are floats; a key given twice, a binary
+    or non-UTF-8 file is refused)."""
+    data = load_yaml_file(path, ModelFileError, "model file")
     if not isinstance(data, dict):
         raise ModelFileError(f"{path}: the top level must be a mapping of keys, got {type(data).__name__}")
     return data
@@ -168,18 +136,12 @@ def merge_overrides(spec: dict, overrides: dict | None) -> dict:
 
 # -- value checking ---------------------------------------------------------------------------
 def parse_number(value: Any) -> float | None:
-    """A float from a YAML scalar: int/float, or a str that is strictly a decimal number or an
-    infinity word (``1e-3``, ``2.0e11``, ``.inf``); None for anything else (bools included)."""
+    """A float from a YAML number (int or float, as the loader typed it); None for anything else
+    (booleans and strings included: a quoted number is a string in ROS's parameter files too)."""
     if isinstance(value, bool):
         return None
     if isinstance(value, (int, float, np.integer, np.floating)):
         return float(value)
-    if isinstance(value, str):
-        s = value.strip()
-        if s.lower() in _INF_WORDS:
-            return _INF_WORDS[s.lower()]
-        if _NUMBER_RE.match(s):
-            return float(s.replace("_", ""))
     return None
 
 
@@ -192,8 +154,15 @@ class _Reader:
     def fail(self, path: str, problem: str) -> ModelFileError:
         return ModelFileError(f"{self.source}: {path}: {problem}")
 
-    def mapping(self, value: Any, path: str, allowed: tuple[str, ...],
-                required: tuple[str, ...] = ()) -> dict:
+    def mapping(self, value: Any, path: str, allowed: tuple[str, ...] | Section,
+                required: tuple[str, ...] | None = None) -> dict:
+        """`value` as a mapping whose keys are `allowed` (a schema Section: its keys and, unless
+        `required` is given, its required keys)."""
+        if isinstance(allowed, Section):
+            if required is None:
+                required = model_schema.required(allowed)
+            allowed = allowed.names
+        required = required or ()
         if not isinstance(value, dict):
             raise self.fail(path, f"must be a mapping with keys from {list(allowed)}, got {value!r}")
         unknown = [k for k in value if k not in allowed]
@@ -205,6 +174,13 @@ class _Reader:
             raise self.fail(path or "(top level)", f"missing required key {missing[0]!r}; "
                                                    f"required keys: {list(required)}")
         return value
+
+    def key(self, section: Section, name: str, value: Any, path: str) -> Any:
+        """`value` of the schema key `section[name]` checked (type and range), at `path`."""
+        try:
+            return section[name].check(value, path)
+        except ParameterError as error:
+            raise ModelFileError(f"{self.source}: {error}") from None
 
     def sequence(self, value: Any, path: str) -> list:
         if value is None:
@@ -313,7 +289,7 @@ class _ModelBuilder:
     # top level
     def build(self) -> tuple[MultibodySystem, IntegratorSettings, float, int]:
         r, spec = self.r, self.spec
-        r.mapping(spec, "", TOP_LEVEL_KEYS + ("template",))
+        r.mapping(spec, "", model_schema.TOP_LEVEL, ())
         if "template" in spec:
             raise r.fail("template", f"{spec['template']!r} is not allowed; allowed values: {list(TEMPLATES)}")
         inertia = r.choice(spec.get("inertia", "consistent"), "inertia", INERTIA_OPTIONS)
@@ -360,32 +336,29 @@ class _ModelBuilder:
 
     def _section(self, sec: dict, path: str, shape: str) -> BeamSection:
         r = self.r
-        common = ("shape", "E", "rho", "poisson")
         if shape == "circle":
-            r.mapping(sec, path, common + ("radius", "timoshenko"), ("radius", "E", "rho"))
-            geometry = {"radius": r.number(sec["radius"], f"{path}.radius", strictly_positive=True)}
+            schema = model_schema.SECTION_CIRCLE
+            r.mapping(sec, path, schema)
+            geometry = {"radius": r.key(schema, "radius", sec["radius"], f"{path}.radius")}
             build = BeamSection.solid_circle
         elif shape == "square":
-            r.mapping(sec, path, common + ("side", "timoshenko"), ("side", "E", "rho"))
-            geometry = {"side": r.number(sec["side"], f"{path}.side", strictly_positive=True)}
+            schema = model_schema.SECTION_SQUARE
+            r.mapping(sec, path, schema)
+            geometry = {"side": r.key(schema, "side", sec["side"], f"{path}.side")}
             build = BeamSection.solid_square
         else:
-            keys = ("A", "Iy", "Iz", "J")
-            r.mapping(sec, path, common + keys + ("shear_area_y", "shear_area_z"), keys + ("E", "rho"))
-            geometry = {k: r.number(sec[k], f"{path}.{k}", strictly_positive=True) for k in keys}
-            for k in ("shear_area_y", "shear_area_z"):
-                if k in sec:
-                    geometry[k] = r.number(sec[k], f"{path}.{k}", strictly_positive=True)
+            schema = model_schema.SECTION_PROPERTIES
+            r.mapping(sec, path, schema)
+            geometry = {k: r.key(schema, k, sec[k], f"{path}.{k}")
+                        for k in ("A", "Iy", "Iz", "J", "shear_area_y", "shear_area_z") if k in sec}
             build = BeamSection.from_properties
         material = {
-            "E": r.number(sec["E"], f"{path}.E", strictly_positive=True),
-            "rho": r.number(sec["rho"], f"{path}.rho", strictly_positive=True),
-            "poisson": r.number(sec.get("poisson", 0.3), f"{path}.poisson"),
+            "E": r.key(schema, "E", sec["E"], f"{path}.E"),
+            "rho": r.key(schema, "rho", sec["rho"], f"{path}.rho"),
+            "poisson": r.key(schema, "poisson", sec.get("poisson", schema["poisson"].default), f"{path}.poisson"),
         }
-        if not -1.0 < material["poisson"] < 0.5:
-            raise r.fail(f"{path}.poisson", f"{sec.get('poisson')!r} must be in (-1, 0.5)")
         if "timoshenko" in sec:
-            material["timoshenko"] = r.boolean(sec["timoshenko"], f"{path}.timoshenko")
+            material["timoshenko"] = r.key(schema, "timoshenko", sec["timoshenko"], f"{path}.timoshenko")
         return self._call(path, build, **geometry, **material)
 
     def _nodes(self, value: Any) -> None:
@@ -394,9 +367,9 @@ class _ModelBuilder:
             raise self.r.fail("nodes", "the model needs at least one node")
         for i, item in enumerate(items):
             path = f"nodes[{i}]"
-            self.r.mapping(item, path, ("name", "position", "rotation"), ("name", "position"))
+            self.r.mapping(item, path, model_schema.NODE)
             name = self.r.string(item["name"], f"{path}.name")
-            pos = self.r.vector(item["position"], f"{path}.position")
+            pos = np.array(self.r.key(model_schema.NODE, "position", item["position"], f"{path}.position"))
             rot = self._rotation(item["rotation"], f"{path}.rotation") if "rotation" in item else None
             self._call(path, self.system.add_node, name, pos, rot)
 
@@ -431,28 +404,26 @@ class _ModelBuilder:
         r = self.r
         opts: dict[str, Any] = {}
         if "elements_per_segment" in item:
-            opts["elements_per_segment"] = r.integer(item["elements_per_segment"],
-                                                     f"{path}.elements_per_segment", 1)
+            opts["elements_per_segment"] = r.key(model_schema.BEAM, "elements_per_segment",
+                                                 item["elements_per_segment"], f"{path}.elements_per_segment")
         if "modes" in item:
-            opts["n_modes"] = r.integer(item["modes"], f"{path}.modes", 0)
+            opts["n_modes"] = r.key(model_schema.BEAM, "modes", item["modes"], f"{path}.modes")
         if "up" in item:
             opts["up"] = r.vector(item["up"], f"{path}.up", nonzero=True)
         if "damping" in item:
-            d = r.mapping(item["damping"], f"{path}.damping", ("alpha", "beta"))
-            opts["damping"] = tuple(r.number(d.get(k, 0.0), f"{path}.damping.{k}", minimum=0.0)
+            d = r.mapping(item["damping"], f"{path}.damping", model_schema.DAMPING)
+            opts["damping"] = tuple(r.key(model_schema.DAMPING, k, d.get(k, 0.0), f"{path}.damping.{k}")
                                     for k in ("alpha", "beta"))
         if "modal_damping" in item:
-            opts["modal_damping"] = r.number(item["modal_damping"], f"{path}.modal_damping", minimum=0.0)
+            opts["modal_damping"] = r.key(model_schema.BEAM, "modal_damping", item["modal_damping"],
+                                          f"{path}.modal_damping")
         if "inertia" in item:
             opts["inertia"] = r.choice(item["inertia"], f"{path}.inertia", INERTIA_OPTIONS)
         return opts
 
-    _BEAM_COMMON = ("name", "type", "nodes", "section", "elements_per_segment", "modes", "up",
-                    "damping", "modal_damping", "inertia")
-
     def _beam(self, item: dict, path: str) -> None:
         r = self.r
-        r.mapping(item, path, self._BEAM_COMMON + ("frame",), ("name", "nodes", "section"))
+        r.mapping(item, path, model_schema.BEAM)
         name = r.string(item["name"], f"{path}.name")
         nodes = r.sequence(item["nodes"], f"{path}.nodes")
         if len(nodes) < 2:
@@ -478,7 +449,7 @@ class _ModelBuilder:
     def _beam_chain(self, item: dict, path: str) -> None:
         """N two-node beam bodies from nodes[0] to nodes[1], with new nodes <name>_1..<name>_{N-1}."""
         r = self.r
-        r.mapping(item, path, self._BEAM_COMMON + ("elements",), ("name", "nodes", "section", "elements"))
+        r.mapping(item, path, model_schema.BEAM_CHAIN)
         name = r.string(item["name"], f"{path}.name")
         nodes = r.sequence(item["nodes"], f"{path}.nodes")
         if len(nodes) != 2:
@@ -486,7 +457,7 @@ class _ModelBuilder:
         a, b = (self.node(n, f"{path}.nodes[{j}]") for j, n in enumerate(nodes))
         if a == b:
             raise r.fail(f"{path}.nodes", f"{nodes!r}: root and tip must be different nodes")
-        n_el = r.integer(item["elements"], f"{path}.elements", 1)
+        n_el = r.key(model_schema.BEAM_CHAIN, "elements", item["elements"], f"{path}.elements")
         section = self._section_ref(item["section"], f"{path}.section")
         opts = self._beam_options(item, path)
         sys = self.system
@@ -507,12 +478,14 @@ class _ModelBuilder:
         r = self.r
         for i, item in enumerate(r.sequence(value, "masses")):
             path = f"masses[{i}]"
-            r.mapping(item, path, ("name", "node", "mass", "inertia"), ("node", "mass"))
+            r.mapping(item, path, model_schema.MASS)
             node = self.node(item["node"], f"{path}.node")
             label = r.string(item["name"], f"{path}.name") if "name" in item else ""
             raw = item["mass"]
             if "inertia" in item:
-                mass = r.number(raw, f"{path}.mass", minimum=0.0)
+                mass = r.key(model_schema.MASS, "mass", raw, f"{path}.mass")
+                if isinstance(mass, list):
+                    raise r.fail(f"{path}.mass", f"{raw!r}: a rigid body (with inertia) has one mass")
                 J = item["inertia"]
                 if isinstance(J, list) and len(J) == 3 and all(not isinstance(c, list) for c in J):
                     J = np.diag(r.vector(J, f"{path}.inertia"))
@@ -535,7 +508,7 @@ class _ModelBuilder:
         r = self.r
         for i, item in enumerate(r.sequence(value, "joints")):
             path = f"joints[{i}]"
-            r.mapping(item, path, ("type", "nodes"), ("type", "nodes"))
+            r.mapping(item, path, model_schema.JOINT)
             if item["type"] == "rigid":
                 raise r.fail(f"{path}.type", "'rigid' is not a joint type here: a rigid joint is one node "
                                              f"listed by both bodies; allowed values: {list(JOINT_TYPES)}")
@@ -550,7 +523,7 @@ class _ModelBuilder:
         r = self.r
         for i, item in enumerate(r.sequence(value, "constraints")):
             path = f"constraints[{i}]"
-            r.mapping(item, path, ("node", "fix"), ("node", "fix"))
+            r.mapping(item, path, model_schema.CONSTRAINT)
             node = self.node(item["node"], f"{path}.node")
             fix = item["fix"]
             if isinstance(fix, list):
@@ -569,7 +542,7 @@ class _ModelBuilder:
         r = self.r
         for i, item in enumerate(r.sequence(value, "prescribed")):
             path = f"prescribed[{i}]"
-            r.mapping(item, path, ("node", "rotation", "translation"), ("node",))
+            r.mapping(item, path, model_schema.PRESCRIBED)
             node = self.node(item["node"], f"{path}.node")
             which = [k for k in ("rotation", "translation") if k in item]
             if len(which) != 1:
@@ -591,8 +564,7 @@ class _ModelBuilder:
         r = self.r
         for i, item in enumerate(r.sequence(value, "loads")):
             path = f"loads[{i}]"
-            r.mapping(item, path, ("name", "node", "force", "torque", "frame", "function", "window"),
-                      ("node",))
+            r.mapping(item, path, model_schema.LOAD)
             node = self.node(item["node"], f"{path}.node")
             if "force" not in item and "torque" not in item:
                 raise r.fail(path, "needs 'force' and/or 'torque'")
@@ -615,17 +587,17 @@ class _ModelBuilder:
         r = self.r
         if value is None:
             return
-        r.mapping(value, "initial", ("rigid_rotation", "velocities"))
+        r.mapping(value, "initial", model_schema.INITIAL)
         if "rigid_rotation" in value:
             path = "initial.rigid_rotation"
-            rr = r.mapping(value["rigid_rotation"], path, ("omega", "about", "velocity"), ("omega",))
+            rr = r.mapping(value["rigid_rotation"], path, model_schema.RIGID_ROTATION)
             omega = r.vector(rr["omega"], f"{path}.omega")
             about = r.vector(rr.get("about", [0.0, 0.0, 0.0]), f"{path}.about")
             vel = r.vector(rr.get("velocity", [0.0, 0.0, 0.0]), f"{path}.velocity")
             self._call(path, rigid_velocity, self.system, omega, about, vel)
         for i, item in enumerate(r.sequence(value.get("velocities"), "initial.velocities")):
             path = f"initial.velocities[{i}]"
-            r.mapping(item, path, ("node", "velocity", "angular_velocity"), ("node",))
+            r.mapping(item, path, model_schema.NODE_VELOCITY)
             node = self.node(item["node"], f"{path}.node")
             v0, w0 = self.system.initial_velocity.get(node, np.zeros(6))[:3], \
                 self.system.initial_velocity.get(node, np.zeros(6))[3:]
@@ -639,22 +611,14 @@ class _ModelBuilder:
 def read_settings(r: _Reader, spec: dict) -> IntegratorSettings:
     """IntegratorSettings from the optional `integrator` mapping (defaults for missing keys).
 
-    The allowed keys are the fields of `IntegratorSettings`, so a setting added there is
-    accepted here; fields declared `int` must be integers >= 1, the others numbers.
+    The keys and their ranges are ``ffr.schema.model.INTEGRATOR``'s (a test checks that they are
+    the fields of `IntegratorSettings`).
     """
     if "integrator" not in spec:
         return IntegratorSettings()
-    fields = {f.name: f for f in dataclasses.fields(IntegratorSettings)}
-    it = r.mapping(spec["integrator"], "integrator", tuple(fields))
-    kwargs: dict[str, Any] = {}
-    for key, value in it.items():
-        path = f"integrator.{key}"
-        if fields[key].type in ("int", int):
-            kwargs[key] = r.integer(value, path, 1)
-        elif key in ("dt", "tol"):
-            kwargs[key] = r.number(value, path, strictly_positive=True)
-        else:
-            kwargs[key] = r.number(value, path)
+    schema = model_schema.INTEGRATOR
+    it = r.mapping(spec["integrator"], "integrator", schema)
+    kwargs: dict[str, Any] = {key: r.key(schema, key, value, f"integrator.{key}") for key, value in it.items()}
     try:
         return IntegratorSettings(**kwargs)
     except (ModelError, ValueError) as exc:
@@ -662,13 +626,13 @@ def read_settings(r: _Reader, spec: dict) -> IntegratorSettings:
 
 
 def read_t_end(r: _Reader, spec: dict) -> float:
-    return r.number(spec.get("t_end", DEFAULT_T_END), "t_end", strictly_positive=True)
+    return r.key(model_schema.TOP_LEVEL, "t_end", spec.get("t_end", DEFAULT_T_END), "t_end")
 
 
 def read_track_node(r: _Reader, spec: dict, system: MultibodySystem, default: int) -> int:
     if "outputs" not in spec:
         return default
-    out = r.mapping(spec["outputs"], "outputs", ("track_node",))
+    out = r.mapping(spec["outputs"], "outputs", model_schema.OUTPUTS)
     if "track_node" not in out:
         return default
     value = out["track_node"]

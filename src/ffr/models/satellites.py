@@ -24,7 +24,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ffr.engine.beam_element import BeamSection
-from ffr.engine.multibody import ModelError, MultibodySystem
+from ffr.engine.multibody import MultibodySystem
+from ffr.errors import ModelError, ParameterError
+from ffr.schema import model as model_schema
 
 #: Eq. (18), Eq. (20): principal inertias [kg m^2] about the hub point.
 J_CHASER = (1521.0, 1322.0, 560.0)
@@ -264,51 +266,36 @@ def stack_spec(hub_model: str = "rigid", inertia: str = "consistent", omega0_deg
                          np.radians(np.asarray(omega0_deg_s, float)))
 
 
-_SPEC_KEYS = {
-    "model": "chaser | stack",
-    "hub_model": "rigid | lumped",
-    "inertia": "consistent | lumped",
-    "panel_elements": "chaser: elements of the 2.9 m panel (Table 1: 1, 3 or 5)",
-    "envisat_elements": "stack: elements of the 14.2 m Envisat panel",
-    "chaser_elements": "stack: elements of the chaser panel",
-    "young_modulus": "Pa (default: Table 1 for the chaser, 1.71e11 for the stack)",
-    "initial_rates_deg_s": "[wx, wy, wz] hub rate at t = 0 in deg/s",
-    "panel_mass": "chaser panel mass [kg]",
-    "envisat_panel_mass": "[kg]",
-    "chaser_panel_mass": "[kg]",
-    "modes": "fixed-interface modes per panel element (0 = one beam element per body)",
-    "panel_direction": "chaser: panel axis in the hub frame",
-}
-
-
-#: Keys of a ``template: satellite`` model file that the file reader (``ffr.models.model_file``)
-#: reads itself; the template reads the rest.
-SHARED_TEMPLATE_KEYS = ("template", "name", "description", "integrator", "t_end", "outputs")
+SHARED_TEMPLATE_KEYS = model_schema.SHARED_TEMPLATE_KEYS
 
 
 def build_from_spec(spec: dict) -> tuple[MultibodySystem, dict]:
-    """Build a satellite from a model file with ``template: satellite`` (keys in _SPEC_KEYS)."""
-    s = {k: v for k, v in spec.items() if k not in SHARED_TEMPLATE_KEYS}
-    unknown = sorted(set(s) - set(_SPEC_KEYS))
-    if unknown:
-        raise ModelError(f"satellite template: unknown key(s) {unknown}; allowed: {sorted(_SPEC_KEYS)}")
-    kind = s.get("model")
-    rates = s.get("initial_rates_deg_s", [0.0, 0.0, 0.0])
-    common = dict(hub_model=str(s.get("hub_model", "rigid")), inertia=str(s.get("inertia", "consistent")),
-                  omega0_deg_s=[float(v) for v in rates], modes=int(s.get("modes", 0)))
+    """Build a satellite from a model file with ``template: satellite``.
+
+    The template's keys and their rules are ``ffr.schema.model.SATELLITE_TEMPLATE``'s; every
+    value is checked there (``panel_elements: 3.9`` is refused, not cut to 3).
+    """
+    schema = model_schema.SATELLITE_TEMPLATE
+    given = {k: v for k, v in spec.items() if k not in SHARED_TEMPLATE_KEYS}
+    try:
+        s = schema.check(given)
+    except ParameterError as error:
+        raise ModelError(f"satellite template: {error}") from None
+
+    def get(key: str, default=None):
+        return schema.value(s, key, default)
+
+    kind = get("model")
+    common = dict(hub_model=get("hub_model"), inertia=get("inertia"),
+                  omega0_deg_s=list(get("initial_rates_deg_s")), modes=get("modes"))
     if kind == "chaser":
-        sat = chaser_spec(elements=int(s.get("panel_elements", 1)),
-                          E=None if s.get("young_modulus") is None else float(s["young_modulus"]),
-                          panel_mass=float(s.get("panel_mass", 25.0)),
-                          direction=s.get("panel_direction", (0.0, 1.0, 0.0)), **common)
-    elif kind == "stack":
-        sat = stack_spec(envisat_elements=int(s.get("envisat_elements", 5)),
-                         chaser_elements=int(s.get("chaser_elements", 1)),
-                         E=float(s.get("young_modulus", 1.71e11)),
-                         envisat_panel_mass=float(s.get("envisat_panel_mass", 338.0)),
-                         chaser_panel_mass=float(s.get("chaser_panel_mass", 25.0)), **common)
+        sat = chaser_spec(elements=get("panel_elements"), E=s.get("young_modulus"),
+                          panel_mass=get("panel_mass"),
+                          direction=get("panel_direction", (0.0, 1.0, 0.0)), **common)
     else:
-        raise ModelError(f"satellite template: model={kind!r} is not one of ['chaser', 'stack']")
+        sat = stack_spec(envisat_elements=get("envisat_elements"), chaser_elements=get("chaser_elements"),
+                         E=get("young_modulus", 1.71e11), envisat_panel_mass=get("envisat_panel_mass"),
+                         chaser_panel_mass=get("chaser_panel_mass"), **common)
     built = build(sat)
     info = dict(built.report)
     info["hub_node"] = built.hub_node

@@ -8,6 +8,10 @@ nodes build the same objects from the same file. Every value is checked: a bad o
 ``ParameterError`` naming the parameter, its value and what is allowed, and so does a key
 that no component reads (a typo must not silently fall back to a default).
 
+Every key's type, unit, range and default is in ``ffr.schema.scenario``; this module adds the
+rules that tie keys together (the preset's derived defaults, hysteresis, a required reorientation
+command, a positive-definite inertia).
+
 Units follow the parameter names: ``_deg``, ``_deg_s``, ``_deg_s2`` for angles and rates as a
 person writes them; gains, inertias, torques and times in SI.
 """
@@ -23,46 +27,30 @@ from ffr.loop.closed_loop import AttitudeController
 from ffr.gnc.guidance import (
     J_TARGET_ENVISAT,
     Guidance,
-    PROFILES,
     DetumblingGuidance,
     DetumblingReorientationGuidance,
     ReorientationGuidance,
     SynchronisationGuidance,
 )
 from ffr.gnc.laws.indi import INDIController
-from ffr.gnc.mode_switch import RATE_ERROR_METRICS, ModeSwitchController
+from ffr.gnc.mode_switch import ModeSwitchController
 from ffr.gnc.laws.ndi import NDIController
 from ffr.gnc.laws.pd import PDController
 from ffr.gnc.laws.rate import RateController
 from ffr.gnc.saturation import Saturation
 from ffr.plant.sensors import SensorModel
 from ffr.errors import ParameterError
+from ffr.schema.keys import Section
+from ffr.schema.scenario import CONTROLLER_SECTION, GUIDANCE_SECTION, PLANT_SECTION, SECTIONS, SENSOR_KEY_NAMES
 
 J_CHASER = np.array([1521.0, 1322.0, 560.0])      # kg m^2, Eq. (18)
 J_STACK = np.array([130521.0, 27282.0, 134251.0])  # kg m^2, Eq. (20)
 
-LAWS = ("pd", "ndi", "indi")
-STRATEGIES = ("rate_then_full_state", "full_state", "rate_only")
-ALWAYS_ALLOWED = frozenset({"use_sim_time"})
+LAWS = CONTROLLER_SECTION["law"].choices
+STRATEGIES = CONTROLLER_SECTION["strategy"].choices
 #: The section whose ``sensor_*`` keys configure the sensor model (the plant emulates the sensors).
-SENSOR_SECTION = "ffr_plant_node"
-SATURATION_KEYS = frozenset({"torque_limit_nm"})
-SENSOR_KEYS = frozenset({
-    "sensor_rate_noise_std_deg_s", "sensor_angle_noise_std_deg", "sensor_accel_noise_std_deg_s2",
-    "sensor_rate_bias_deg_s", "sensor_angle_bias_deg", "sensor_delay_ticks", "sensor_seed",
-})
-TIMING_KEYS = frozenset({"control_rate_hz"})
-GUIDANCE_KEYS = frozenset({
-    "profile", "target_inertia", "target_rates_deg_s", "initial_attitude_q", "initial_pseudo_angles_deg",
-    "commanded_pseudo_angles_deg", "angle_reference", "phase_rate_threshold_deg_s",
-    "propagation_rtol", "propagation_atol",
-})
-CONTROLLER_KEYS = frozenset({
-    "strategy", "law", "gain_preset", "model_inertia", "bandwidth_rad_s", "rate_bandwidth_rad_s",
-    "damping_ratio", "pd_kp", "pd_kd", "ndi_kp", "ndi_kd", "indi_kp", "indi_kd", "rate_kr",
-    "pd_feedforward", "reference_feedforward", "switch_metric", "switch_threshold_deg_s",
-    "return_threshold_deg_s",
-}) | SATURATION_KEYS | TIMING_KEYS
+SENSOR_SECTION = PLANT_SECTION.name
+SENSOR_KEYS = SENSOR_KEY_NAMES
 
 
 
@@ -121,93 +109,48 @@ def design_gains(inertia: np.ndarray, bandwidth: float, damping: float, rate_ban
 
 
 class _Reader:
-    """Typed, checked access to one node's parameters; remembers which keys were read."""
+    """One node section checked against its schema: every key at construction, typed access after.
 
-    def __init__(self, section: str, params: dict[str, Any] | None, known: Iterable[str], extra_allowed: Iterable[str] = ()) -> None:
+    Unknown keys (other than `extra_allowed`, the keys only the ROS nodes read) and bad values are
+    refused at once by ``Section.check``; ``get`` then returns a key's value, its schema default,
+    or the derived default the builder gives.
+    """
+
+    def __init__(self, section: Section, params: dict[str, Any] | None, extra_allowed: Iterable[str] = (),
+                 only: Iterable[str] | None = None) -> None:
         if params is None:
             params = {}
         if not isinstance(params, dict):
-            raise ParameterError(f"{section} must be a mapping of parameter names to values; got {params!r}")
+            raise ParameterError(f"{section.name} must be a mapping of parameter names to values; got {params!r}")
         if set(params) == {"ros__parameters"}:
             params = params["ros__parameters"] or {}
+        if only is not None:
+            # a builder that reads a few keys of a section whose other keys another builder checks
+            keep = set(only)
+            params = {k: v for k, v in params.items() if k in keep}
+            extra_allowed = ()
         self.section = section
-        self.params = params
-        self.used: set[str] = set()
-        self.known = set(known) | set(ALWAYS_ALLOWED) | set(extra_allowed)
-
-    def _name(self, key: str) -> str:
-        return f"{self.section}.{key}"
+        self.values = section.check(params, extra=set(extra_allowed) | {"use_sim_time"}, include_node_only=only is not None)
 
     def has(self, key: str) -> bool:
-        self.used.add(key)
-        return key in self.params
+        return key in self.values
 
-    def raw(self, key: str, default: Any) -> Any:
-        self.used.add(key)
-        return self.params.get(key, default)
+    def get(self, key: str, default: Any = None) -> Any:
+        """The checked value of `key`, else its schema default, else `default`."""
+        return self.section.value(self.values, key, default)
 
-    def choice(self, key: str, default: str, allowed: Iterable[str]) -> str:
-        allowed = tuple(allowed)
-        value = self.raw(key, default)
-        if not isinstance(value, str) or value not in allowed:
-            raise ParameterError(f"{self._name(key)} = {value!r} is not allowed; allowed: {', '.join(allowed)}")
-        return value
-
-    def boolean(self, key: str, default: bool) -> bool:
-        value = self.raw(key, default)
-        if not isinstance(value, bool):
-            raise ParameterError(f"{self._name(key)} = {value!r} is not allowed; allowed: true or false")
-        return value
-
-    def integer(self, key: str, default: int, minimum: int = 0) -> int:
-        value = self.raw(key, default)
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-            raise ParameterError(f"{self._name(key)} = {value!r} is not allowed; allowed: an integer >= {minimum}")
-        return int(value)
-
-    def number(self, key: str, default: float | None, minimum: float = -np.inf, strict_minimum: bool = False) -> float:
-        value = self.raw(key, default)
-        ok = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
-        ok = ok and np.isfinite(value) and (value > minimum if strict_minimum else value >= minimum)
-        if not ok:
-            bound = f"{'>' if strict_minimum else '>='} {minimum:g}" if np.isfinite(minimum) else "finite"
-            raise ParameterError(f"{self._name(key)} = {value!r} is not allowed; allowed: a number {bound}")
-        return float(value)
-
-    def vector(self, key: str, default: Any, lengths: tuple[int, ...] = (3,), positive: bool = False,
-               allow_scalar: bool = False, allow_inf: bool = False) -> np.ndarray:
-        value = self.raw(key, default)
-        what = " or ".join(f"a list of {n}" for n in lengths)
-        if allow_scalar:
-            what = f"a number or {what}"
-        what += " positive numbers" if positive else " numbers"
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise ParameterError(f"{self._name(key)} = {value!r} is not allowed; allowed: {what}") from None
-        if isinstance(value, (str, bool)) or (arr.ndim == 0 and not allow_scalar) or (arr.ndim > 0 and arr.shape not in [(n,) for n in lengths]):
-            raise ParameterError(f"{self._name(key)} = {value!r} is not allowed; allowed: {what}")
-        finite = np.all(~np.isnan(arr)) if allow_inf else np.all(np.isfinite(arr))
-        if not finite or (positive and np.any(arr <= 0.0)):
-            raise ParameterError(f"{self._name(key)} = {value!r} is not allowed; allowed: {what}")
-        return arr.copy()
+    def array(self, key: str, default: Any = None) -> np.ndarray:
+        return np.asarray(self.get(key, default), dtype=float).copy()
 
     def inertia(self, key: str, default: Any) -> np.ndarray:
-        arr = self.vector(key, default, lengths=(3, 9))
+        arr = self.array(key, default)
         matrix = np.diag(arr) if arr.shape == (3,) else arr.reshape(3, 3)
         if np.max(np.abs(matrix - matrix.T)) > 1e-9 * np.max(np.abs(matrix)) or np.min(np.linalg.eigvalsh(matrix)) <= 0.0:
             raise ParameterError(
-                f"{self._name(key)} = {self.params.get(key)!r} is not allowed; allowed: 3 positive principal "
+                f"{self.section.name}.{key} = {self.values.get(key)!r} is not allowed; allowed: 3 positive principal "
                 "moments or a symmetric positive-definite 3x3 matrix (9 numbers, row major), kg m^2"
             )
         return matrix
-
-    def reject_unknown(self) -> None:
-        unknown = sorted(set(self.params) - self.known)
-        if unknown:
-            raise ParameterError(
-                f"{self.section} has unknown parameter(s) {', '.join(unknown)}; allowed: {', '.join(sorted(self.known))}"
-            )
 
 
 def refuse_sensor_keys(params: dict[str, Any] | None, section: str = "controller_node") -> None:
@@ -243,15 +186,15 @@ def build_guidance(params: dict[str, Any] | None, extra_allowed: Iterable[str] =
     (hold | none, detumbling), phase_rate_threshold_deg_s (> 0), propagation_rtol,
     propagation_atol.
     """
-    r = _Reader("guidance_node", params, GUIDANCE_KEYS, extra_allowed)
-    profile = r.choice("profile", "synchronisation", PROFILES)
-    q0 = r.vector("initial_attitude_q", [0.0, 0.0, 0.0, 1.0], lengths=(4,))
+    r = _Reader(GUIDANCE_SECTION, params, extra_allowed)
+    profile = r.get("profile")
+    q0 = r.array("initial_attitude_q")
     if np.linalg.norm(q0) < 1e-6:
         raise ParameterError(f"guidance_node.initial_attitude_q = {q0.tolist()!r} is not allowed; allowed: a non-zero quaternion (x, y, z, w)")
-    theta0 = np.deg2rad(r.vector("initial_pseudo_angles_deg", [0.0, 0.0, 0.0]))
-    threshold = np.deg2rad(r.number("phase_rate_threshold_deg_s", GAIN_PRESETS["chaser"].switch_threshold_deg_s, 0.0, strict_minimum=True))
+    theta0 = np.deg2rad(r.array("initial_pseudo_angles_deg"))
+    threshold = np.deg2rad(r.get("phase_rate_threshold_deg_s"))
     if profile == "synchronisation":
-        inertia = r.vector("target_inertia", J_TARGET_ENVISAT.tolist(), lengths=(3, 9), positive=False)
+        inertia = r.array("target_inertia", J_TARGET_ENVISAT.tolist())
         matrix = np.diag(inertia) if inertia.shape == (3,) else inertia.reshape(3, 3)
         if np.max(np.abs(matrix - np.diag(np.diag(matrix)))) > 0.0 or np.any(np.diag(matrix) <= 0.0):
             raise ParameterError(
@@ -264,26 +207,25 @@ def build_guidance(params: dict[str, Any] | None, extra_allowed: Iterable[str] =
                 f"guidance_node.target_inertia = {inertia.tolist()!r} is not allowed; allowed: moments that "
                 "satisfy the triangle inequality (each <= sum of the other two)"
             )
-        rates = np.deg2rad(r.vector("target_rates_deg_s", [3.5, 3.5, 3.5]))
-        rtol = r.number("propagation_rtol", 1e-12, 0.0, strict_minimum=True)
-        atol = r.number("propagation_atol", 1e-14, 0.0, strict_minimum=True)
+        rates = np.deg2rad(r.array("target_rates_deg_s"))
+        rtol = r.get("propagation_rtol")
+        atol = r.get("propagation_atol")
         if rtol >= 1e-3 or atol >= 1e-3:
             raise ParameterError(
                 f"guidance_node.propagation_rtol/atol = {rtol!r}/{atol!r} is not allowed; allowed: values in (0, 1e-3)"
             )
         guidance = SynchronisationGuidance(rates, np.diag(matrix), q0, theta0, rtol, atol)
     elif profile == "detumbling":
-        mode = r.choice("angle_reference", "hold", ("hold", "none"))
+        mode = r.get("angle_reference")
         guidance = DetumblingGuidance(mode, threshold)
     else:
         if not r.has("commanded_pseudo_angles_deg"):
             raise ParameterError(f"guidance_node.commanded_pseudo_angles_deg is required for profile {profile!r}; allowed: 3 numbers (deg)")
-        command = np.deg2rad(r.vector("commanded_pseudo_angles_deg", None))
+        command = np.deg2rad(r.array("commanded_pseudo_angles_deg"))
         if profile == "reorientation":
             guidance = ReorientationGuidance(command, q0, theta0)
         else:
             guidance = DetumblingReorientationGuidance(command, q0, theta0, threshold)
-    r.reject_unknown()
     return guidance
 
 
@@ -300,37 +242,35 @@ def build_controller(params: dict[str, Any] | None, extra_allowed: Iterable[str]
     that they belong in the ``ffr_plant_node`` section (``refuse_sensor_keys``).
     """
     refuse_sensor_keys(params)
-    r = _Reader("controller_node", params, CONTROLLER_KEYS, extra_allowed)
-    strategy = r.choice("strategy", "rate_then_full_state", STRATEGIES)
-    law_name = r.choice("law", "indi", LAWS)
-    preset = GAIN_PRESETS[r.choice("gain_preset", "chaser", tuple(GAIN_PRESETS))]
+    r = _Reader(CONTROLLER_SECTION, params, extra_allowed)
+    strategy = r.get("strategy")
+    law_name = r.get("law")
+    preset = GAIN_PRESETS[r.get("gain_preset")]
     inertia = r.inertia("model_inertia", preset.inertia.tolist())
-    bandwidth = r.number("bandwidth_rad_s", preset.bandwidth, 0.0, strict_minimum=True)
-    rate_bandwidth = r.number("rate_bandwidth_rad_s", preset.rate_bandwidth, 0.0, strict_minimum=True)
-    damping = r.number("damping_ratio", preset.damping, 0.0, strict_minimum=True)
+    bandwidth = r.get("bandwidth_rad_s", preset.bandwidth)
+    rate_bandwidth = r.get("rate_bandwidth_rad_s", preset.rate_bandwidth)
+    damping = r.get("damping_ratio", preset.damping)
     gains = design_gains(inertia, bandwidth, damping, rate_bandwidth)
     for key in list(gains):
-        gains[key] = r.vector(key, gains[key].tolist(), positive=True)
+        gains[key] = r.array(key, gains[key].tolist())
     rate_law = RateController(gains["rate_kr"])
     if strategy == "rate_only":
-        r.reject_unknown()
         return rate_law
     if law_name == "pd":
-        feedforward = r.choice("pd_feedforward", "reference", ("none", "reference"))
+        feedforward = r.get("pd_feedforward")
         law = PDController(gains["pd_kp"], gains["pd_kd"], feedforward, inertia)
     elif law_name == "ndi":
-        law = NDIController(gains["ndi_kp"], gains["ndi_kd"], inertia, r.boolean("reference_feedforward", True))
+        law = NDIController(gains["ndi_kp"], gains["ndi_kd"], inertia, r.get("reference_feedforward"))
     else:
-        law = INDIController(gains["indi_kp"], gains["indi_kd"], inertia, r.boolean("reference_feedforward", True))
-    metric = r.choice("switch_metric", "max_abs", RATE_ERROR_METRICS)
-    switch = r.number("switch_threshold_deg_s", preset.switch_threshold_deg_s, 0.0, strict_minimum=True)
-    back = r.number("return_threshold_deg_s", preset.return_threshold_deg_s, 0.0, strict_minimum=True)
+        law = INDIController(gains["indi_kp"], gains["indi_kd"], inertia, r.get("reference_feedforward"))
+    metric = r.get("switch_metric")
+    switch = r.get("switch_threshold_deg_s", preset.switch_threshold_deg_s)
+    back = r.get("return_threshold_deg_s", preset.return_threshold_deg_s)
     if back <= switch:
         raise ParameterError(
             f"controller_node.return_threshold_deg_s = {back!r} is not allowed; allowed: a rate above "
             f"switch_threshold_deg_s = {switch!r} (hysteresis)"
         )
-    r.reject_unknown()
     return ModeSwitchController(
         rate_law, law, np.deg2rad(switch), np.deg2rad(back), metric, full_state_from_start=(strategy == "full_state"),
     )
@@ -338,8 +278,8 @@ def build_controller(params: dict[str, Any] | None, extra_allowed: Iterable[str]
 
 def build_saturation(params: dict[str, Any] | None) -> Saturation:
     """Per-axis torque limit from ``controller_node.torque_limit_nm`` (number or 3, > 0, default 50)."""
-    r = _Reader("controller_node", params, CONTROLLER_KEYS)
-    limit = r.vector("torque_limit_nm", 50.0, positive=True, allow_scalar=True, allow_inf=True)
+    r = _Reader(CONTROLLER_SECTION, params, only=("torque_limit_nm",))
+    limit = r.array("torque_limit_nm")
     return Saturation(limit)
 
 
@@ -349,15 +289,15 @@ def build_sensor(params: dict[str, Any] | None) -> SensorModel:
     ``params`` is the plant section; its other keys are checked by
     ``ffr.scenario.parameters.parse_plant_section``, not here.
     """
-    r = _Reader(SENSOR_SECTION, params, SENSOR_KEYS)
+    r = _Reader(PLANT_SECTION, params, only=SENSOR_KEYS)
     return SensorModel(
-        rate_noise_std=np.deg2rad(r.number("sensor_rate_noise_std_deg_s", 0.0, 0.0)),
-        angle_noise_std=np.deg2rad(r.number("sensor_angle_noise_std_deg", 0.0, 0.0)),
-        accel_noise_std=np.deg2rad(r.number("sensor_accel_noise_std_deg_s2", 0.0, 0.0)),
-        rate_bias=np.deg2rad(r.vector("sensor_rate_bias_deg_s", 0.0, allow_scalar=True)),
-        angle_bias=np.deg2rad(r.vector("sensor_angle_bias_deg", 0.0, allow_scalar=True)),
-        delay_ticks=r.integer("sensor_delay_ticks", 0, 0),
-        seed=r.integer("sensor_seed", 0, 0),
+        rate_noise_std=np.deg2rad(r.get("sensor_rate_noise_std_deg_s")),
+        angle_noise_std=np.deg2rad(r.get("sensor_angle_noise_std_deg")),
+        accel_noise_std=np.deg2rad(r.get("sensor_accel_noise_std_deg_s2")),
+        rate_bias=np.deg2rad(r.array("sensor_rate_bias_deg_s")),
+        angle_bias=np.deg2rad(r.array("sensor_angle_bias_deg")),
+        delay_ticks=r.get("sensor_delay_ticks"),
+        seed=r.get("sensor_seed"),
     )
 
 
@@ -370,8 +310,8 @@ def control_period(params: dict[str, Any] | None, plant_step: float = 1e-3,
             steps of ``plant_step`` seconds (the zero-order hold spans whole plant steps); the
             message names ``section.control_rate_hz``.
     """
-    r = _Reader(section, params, CONTROLLER_KEYS)
-    rate = r.number("control_rate_hz", 100.0, 0.0, strict_minimum=True)
+    r = _Reader(SECTIONS[section], params, only=("control_rate_hz",))
+    rate = r.get("control_rate_hz", 100.0)
     period = 1.0 / rate
     ratio = period / plant_step
     if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9 * ratio:

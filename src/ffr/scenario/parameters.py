@@ -18,37 +18,29 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from ffr.loop.closed_loop import SettlingCriterion
 from ffr.scenario.factory import SENSOR_KEYS, ControlSystem, ParameterError, build_control_system, build_sensor
 from ffr.plant.interface import Plant
 from ffr.errors import ScenarioError
+from ffr.schema import scenario as scenario_schema
+from ffr.schema.scenario import PLANT_SECTION
+from ffr.schema.yaml_files import load_yaml_file
 
-PLANT_NODE = "ffr_plant_node"
-GUIDANCE_NODE = "guidance_node"
-CONTROLLER_NODE = "controller_node"
-NODES = (PLANT_NODE, GUIDANCE_NODE, CONTROLLER_NODE)
+PLANT_NODE = scenario_schema.PLANT_NODE
+GUIDANCE_NODE = scenario_schema.GUIDANCE_NODE
+CONTROLLER_NODE = scenario_schema.CONTROLLER_NODE
+NODES = scenario_schema.NODES
 
-MODELS = ("chaser", "stack")
-PLANT_KINDS = ("flexible", "rigid")
-HUB_MODELS = ("rigid", "lumped")
-INERTIA_OPTIONS = ("consistent", "lumped")
-TIMING_MODES = ("lockstep", "realtime")
-FAULT_POLICIES = ("hold_last", "zero_torque", "stop")
+MODELS = scenario_schema.MODELS
+TIMING_MODES = scenario_schema.TIMING_MODES
+FAULT_POLICIES = scenario_schema.FAULT_POLICIES
 
 #: Keys any node may carry for its ROS plumbing (besides ``*_topic`` names).
 ROS_NODE_KEYS = frozenset({"use_sim_time", "qos_depth"})
 
-PLANT_KEYS = frozenset({
-    "model", "plant", "hub_model", "inertia", "panel_elements", "envisat_elements", "young_modulus",
-    "chaser_panel_mass_kg", "envisat_panel_mass_kg", "panel_modes", "initial_rates_deg_s",
-    "dt", "rho_inf", "newton_tol", "newton_max_iter", "jacobian_every", "duration_s",
-    "control_rate_hz", "torque_safety_limit_nm", "divergence_rate_limit_deg_s",
-    "settle_rate_tol_deg_s", "settle_angle_tol_deg", "settle_hold_s",
-    "mode", "lockstep_timeout_s", "fault_policy", "domain_id", "record_bag", "bag_dir",
-}) | SENSOR_KEYS | ROS_NODE_KEYS
-
+#: The keys a scenario file may give the plant section (node-only keys excluded).
+PLANT_KEYS = frozenset(k.name for k in PLANT_SECTION.file_keys())
 
 
 @dataclass(frozen=True)
@@ -135,56 +127,17 @@ def normalise_parameters(parameters: Any) -> dict[str, dict[str, Any]]:
 
 
 def load_parameter_file(path: str | Path) -> dict[str, dict[str, Any]]:
-    """Read a ROS 2 parameter file and return node name -> bare parameter dict."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ScenarioError(f"parameter file {str(path)!r} cannot be read: {exc.strerror}") from None
-    try:
-        content = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"parameter file {str(path)!r} is not valid YAML: {exc}") from None
+    """Read a ROS 2 parameter file and return node name -> bare parameter dict.
+
+    The file is read as ROS 2 reads it (``ffr.schema.yaml_files``: ``1e-3`` is a float, a key
+    given twice or a binary file is refused).
+    """
+    content = load_yaml_file(path, ScenarioError, "parameter file")
     return normalise_parameters(content)
 
 
 def _name(key: str) -> str:
     return f"{PLANT_NODE}.{key}"
-
-
-def _refuse(key: str, value: Any, allowed: str) -> ScenarioError:
-    return ScenarioError(f"{_name(key)} = {value!r} is not allowed; allowed: {allowed}")
-
-
-def _choice(p: dict[str, Any], key: str, default: str, allowed: tuple[str, ...]) -> str:
-    value = p.get(key, default)
-    if not isinstance(value, str) or value not in allowed:
-        raise _refuse(key, value, ", ".join(allowed))
-    return value
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and bool(np.isfinite(value))
-
-
-def _number(p: dict[str, Any], key: str, default: float, low: float = -np.inf, high: float = np.inf,
-            strict_low: bool = True) -> float:
-    value = p.get(key, default)
-    ok = _is_number(value) and (value > low if strict_low else value >= low) and value <= high
-    if not ok:
-        lower = f"{'>' if strict_low else '>='} {low:g}" if np.isfinite(low) else ""
-        upper = f"<= {high:g}" if np.isfinite(high) else ""
-        raise _refuse(key, value, "a number " + " and ".join(s for s in (lower, upper) if s))
-    return float(value)
-
-
-def _integer(p: dict[str, Any], key: str, default: int, low: int, high: int | None = None) -> int:
-    value = p.get(key, default)
-    ok = isinstance(value, int) and not isinstance(value, bool) and value >= low and (high is None or value <= high)
-    if not ok:
-        bound = f"an integer in [{low}, {high}]" if high is not None else f"an integer >= {low}"
-        raise _refuse(key, value, bound)
-    return int(value)
 
 
 def parse_plant_section(plant: dict[str, Any], controller: dict[str, Any] | None = None) -> PlantConfig:
@@ -195,90 +148,69 @@ def parse_plant_section(plant: dict[str, Any], controller: dict[str, Any] | None
     ``sensor_*`` keys are checked with ``ffr.scenario.factory.build_sensor`` (the sensor model
     itself is built by ``build_sensor`` from this section, by the batch runner and the plant node).
     """
-    p = dict(plant or {})
     controller = controller or {}
-    topic_keys = {k for k in p if isinstance(k, str) and k.endswith("_topic")}
-    unknown = sorted(str(k) for k in set(p) - PLANT_KEYS - topic_keys)
-    if unknown:
-        raise ScenarioError(
-            f"{PLANT_NODE} has unknown parameter(s) {', '.join(unknown)}; allowed: "
-            f"{', '.join(sorted(PLANT_KEYS))} and names ending in _topic"
-        )
-    for key in sorted(topic_keys):
-        value = p[key]
-        if not isinstance(value, str) or not value or any(c.isspace() for c in value):
-            raise _refuse(key, value, "a ROS topic name (non-empty, no spaces)")
+    try:
+        checked = PLANT_SECTION.check(plant)
+    except ParameterError as error:
+        raise ScenarioError(str(error)) from None
+    p = dict(plant or {})
 
-    model = _choice(p, "model", "chaser", MODELS)
-    if model == "chaser" and "envisat_elements" in p:
-        raise _refuse("envisat_elements", p["envisat_elements"], "only with model: stack")
-    if model == "chaser" and "envisat_panel_mass_kg" in p:
-        raise _refuse("envisat_panel_mass_kg", p["envisat_panel_mass_kg"], "only with model: stack")
-    panel_elements = _integer(p, "panel_elements", 1, 1, 50)
-    young = p.get("young_modulus")
-    if young is not None:
-        young = _number(p, "young_modulus", 0.0, 0.0)
-    elif model == "chaser" and panel_elements not in (1, 3, 5):
-        raise _refuse("panel_elements", panel_elements, "1, 3 or 5 (Table 1) unless young_modulus is given")
+    def get(key: str) -> Any:
+        return PLANT_SECTION.value(checked, key)
 
-    rates = p.get("initial_rates_deg_s", [0.0, 0.0, 0.0])
-    if not (isinstance(rates, (list, tuple)) and len(rates) == 3 and all(_is_number(v) for v in rates)):
-        raise _refuse("initial_rates_deg_s", rates, "a list of 3 finite numbers (deg/s)")
+    model = get("model")
+    for key in ("envisat_elements", "envisat_panel_mass_kg"):
+        if model == "chaser" and key in p:
+            raise ScenarioError(f"{PLANT_NODE}.{key} = {p[key]!r} is not allowed; allowed: only with model: stack")
+    panel_elements = get("panel_elements")
+    young = checked.get("young_modulus")
+    if young is None and model == "chaser" and panel_elements not in (1, 3, 5):
+        raise ScenarioError(f"{PLANT_NODE}.panel_elements = {panel_elements!r} is not allowed; allowed: "
+                            "1, 3 or 5 (Table 1) unless young_modulus is given")
 
-    control_rate = p.get("control_rate_hz")
+    control_rate = checked.get("control_rate_hz")
     if control_rate is not None:
-        other = controller.get("control_rate_hz", 100.0)
-        if not _is_number(control_rate) or float(control_rate) != float(other):
-            raise _refuse("control_rate_hz", control_rate,
-                          f"the controller_node.control_rate_hz value ({other!r}); the plant holds each torque for one control period")
+        other = controller.get("control_rate_hz", 100.0) if isinstance(controller, dict) else 100.0
+        if control_rate != other:
+            raise ScenarioError(
+                f"{PLANT_NODE}.control_rate_hz = {control_rate!r} is not allowed; allowed: the "
+                f"controller_node.control_rate_hz value ({other!r}); the plant holds each torque for one control period")
 
-    ros: dict[str, Any] = {key: p[key] for key in sorted(topic_keys)}
-    ros["mode"] = _choice(p, "mode", "lockstep", TIMING_MODES)
-    ros["lockstep_timeout_s"] = _number(p, "lockstep_timeout_s", 5.0, 0.0)
-    ros["fault_policy"] = _choice(p, "fault_policy", "stop", FAULT_POLICIES)
-    ros["domain_id"] = _integer(p, "domain_id", 0, 0, 232)
-    ros["qos_depth"] = _integer(p, "qos_depth", 10, 1)
-    for key, default in (("record_bag", True), ("use_sim_time", False)):
-        value = p.get(key, default)
-        if not isinstance(value, bool):
-            raise _refuse(key, value, "true or false")
-        ros[key] = value
-    bag_dir = p.get("bag_dir", "")
-    if not isinstance(bag_dir, str):
-        raise _refuse("bag_dir", bag_dir, "a directory path (string; empty: next to the run output)")
-    ros["bag_dir"] = bag_dir
+    ros: dict[str, Any] = {key: checked[key] for key in sorted(checked) if key.endswith("_topic")}
+    for key in ("mode", "lockstep_timeout_s", "fault_policy", "domain_id", "qos_depth", "record_bag",
+                "use_sim_time", "bag_dir"):
+        ros[key] = get(key)
 
     try:
         build_sensor({key: p[key] for key in SENSOR_KEYS if key in p})
     except ParameterError as error:
         raise ScenarioError(str(error)) from None
 
-    dt = _number(p, "dt", 1e-3, 0.0, 0.1)
     criterion = SettlingCriterion(
-        rate_tol_deg_s=_number(p, "settle_rate_tol_deg_s", 0.01, 0.0),
-        angle_tol_deg=_number(p, "settle_angle_tol_deg", 0.1, 0.0),
-        hold_s=_number(p, "settle_hold_s", 60.0, 0.0),
+        rate_tol_deg_s=get("settle_rate_tol_deg_s"),
+        angle_tol_deg=get("settle_angle_tol_deg"),
+        hold_s=get("settle_hold_s"),
     )
     return PlantConfig(
         model=model,
-        plant=_choice(p, "plant", "flexible", PLANT_KINDS),
-        hub_model=_choice(p, "hub_model", "rigid", HUB_MODELS),
-        inertia=_choice(p, "inertia", "consistent", INERTIA_OPTIONS),
+        plant=get("plant"),
+        hub_model=get("hub_model"),
+        inertia=get("inertia"),
         panel_elements=panel_elements,
-        envisat_elements=_integer(p, "envisat_elements", 5, 1, 50),
+        envisat_elements=get("envisat_elements"),
         young_modulus=young,
-        chaser_panel_mass_kg=_number(p, "chaser_panel_mass_kg", 25.0, 0.0),
-        envisat_panel_mass_kg=_number(p, "envisat_panel_mass_kg", 338.0, 0.0),
-        panel_modes=_integer(p, "panel_modes", 0, 0, 20),
-        initial_rates_deg_s=tuple(float(v) for v in rates),
-        dt=dt,
-        rho_inf=_number(p, "rho_inf", 0.9, 0.0, 1.0, strict_low=False),
-        newton_tol=_number(p, "newton_tol", 1e-8, 0.0, 1e-3),
-        newton_max_iter=_integer(p, "newton_max_iter", 25, 1),
-        jacobian_every=_integer(p, "jacobian_every", 20, 1),
-        duration_s=_number(p, "duration_s", 120.0, 0.0),
-        torque_safety_limit_nm=_number(p, "torque_safety_limit_nm", 1000.0, 0.0),
-        divergence_rate_limit_deg_s=_number(p, "divergence_rate_limit_deg_s", 60.0, 0.0),
+        chaser_panel_mass_kg=get("chaser_panel_mass_kg"),
+        envisat_panel_mass_kg=get("envisat_panel_mass_kg"),
+        panel_modes=get("panel_modes"),
+        initial_rates_deg_s=tuple(get("initial_rates_deg_s")),
+        dt=get("dt"),
+        rho_inf=get("rho_inf"),
+        newton_tol=get("newton_tol"),
+        newton_max_iter=get("newton_max_iter"),
+        jacobian_every=get("jacobian_every"),
+        duration_s=get("duration_s"),
+        torque_safety_limit_nm=get("torque_safety_limit_nm"),
+        divergence_rate_limit_deg_s=get("divergence_rate_limit_deg_s"),
         criterion=criterion,
         ros=ros,
     )
