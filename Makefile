@@ -11,7 +11,7 @@ STAMP := $(VENV)/.core-installed
 export ROS_PYTHON_CHECK_FIELDS := 1
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: all venv run test bench validate clean clean-cache constraints
+.PHONY: all venv run test test-fast docs bench validate clean clean-cache constraints
 
 all: venv
 
@@ -34,6 +34,14 @@ RUN_COMMAND ?= $(VENV)/bin/ffr-sim validate --plots out/validation --json out/va
 
 test: venv
 	$(PY) -m pytest -q test; rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 1; fi; exit $$rc
+
+# The fast tier: unit tests and physics truths without ROS processes (test/conftest.py), < 1 min.
+test-fast: venv
+	$(PY) -m pytest -q -m "not ros and not slow" test
+
+# docs/parameters.md is generated from the schema (src/ffr/schema); a test fails when it is stale.
+docs: $(STAMP)
+	$(PY) -m ffr.schema markdown > docs/parameters.md
 
 bench: venv
 	$(PY) bench/run_all.py

@@ -1,0 +1,39 @@
+"""Test tiers: every test is in the full suite (`make test`); markers select the fast tier.
+
+* ``ros``: starts ROS 2 nodes as processes (or in-process executors) or runs the run scripts;
+  every test of the files in ``ROS_FILES``.
+* ``slow``: a single test that takes more than about two seconds on the 2-core machine (the
+  long validation cases, the Dask cluster start-up).
+
+``make test-fast`` runs ``-m "not ros and not slow"``: the unit tests and the physics truths, in
+under a minute. The tiers are assigned here, in one list, rather than in each file.
+"""
+from __future__ import annotations
+
+import pytest
+
+ROS_FILES = frozenset({
+    "test_bad_input.py", "test_flight_computer.py", "test_nodes_lockstep.py", "test_nodes_realtime.py",
+    "test_nodes_sensor.py", "test_nodes_torque_check.py", "test_recorder.py", "test_reference_preview.py",
+    "test_replay.py", "test_ros_env.py", "test_wire_format.py", "test_ros_packages.py",
+})
+# (file, test name prefix): measured above ~2 s with `pytest --durations`
+SLOW_TESTS = frozenset({
+    ("test_campaign.py", "test_same_subset_on_a_dask_local_cluster"),
+    ("test_campaign.py", "test_two_run_subset_on_a_local_pool"),
+    ("test_campaign.py", "test_unreachable_scheduler_is_a_named_error"),
+    ("test_validation_suite.py", "test_validation_case[bdf_cross_check]"),
+    ("test_validation_suite.py", "test_validation_case[spin_up_beam]"),
+    ("test_validation_suite.py", "test_validation_case[flexible_spin_conservation]"),
+    ("test_batch_runner.py", "test_batch_run_writes_all_files"),
+    ("test_architecture.py", "test_controller_node_imports_no_engine_module"),
+})
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    for item in items:
+        name = item.path.name
+        if name in ROS_FILES:
+            item.add_marker(pytest.mark.ros)
+        if any(name == file and item.name.startswith(prefix) for file, prefix in SLOW_TESTS):
+            item.add_marker(pytest.mark.slow)
