@@ -27,6 +27,7 @@ SLOW_TESTS = frozenset({
     ("test_validation_suite.py", "test_validation_case[flexible_spin_conservation]"),
     ("test_batch_runner.py", "test_batch_run_writes_all_files"),
     ("test_architecture.py", "test_controller_node_imports_no_engine_module"),
+    ("test_architecture.py", "test_installed_package_ships_the_builtin_models"),
 })
 
 

@@ -58,3 +58,21 @@ def test_controller_node_imports_no_engine_module():
     out = subprocess.run([str(PY), "-c", code], capture_output=True, text=True, timeout=120, cwd="/")
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout.strip().splitlines()[-1]) == []
+
+
+def test_installed_package_ships_the_builtin_models(tmp_path):
+    """A non-editable install (here into a target folder, ahead of the editable source on the path)
+    lists and simulates the built-in models from its package data alone."""
+    site = tmp_path / "site"
+    build = subprocess.run([str(PY), "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
+                            "--target", str(site), str(ROOT)], capture_output=True, text=True, timeout=600)
+    assert build.returncode == 0, build.stderr[-2000:]
+    env = {"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
+    code = ("import sys, ffr; from ffr.cli import main; print(ffr.__file__); "
+            "sys.exit(main(['list']) or main(['simulate', 'rigid_body', '--t-end', '0.05', '--out', 'out']))")
+    run = subprocess.run([str(PY), "-c", code], capture_output=True, text=True, timeout=600, cwd=tmp_path, env=env)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.splitlines()[0].startswith(str(site))
+    for name in ("cantilever", "chaser", "stack", "rigid_body"):
+        assert name in run.stdout
+    assert (tmp_path / "out" / "trajectory.npz").is_file()

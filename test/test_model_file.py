@@ -52,9 +52,9 @@ def _rigid_mass(body) -> float:
 
 
 # -- built-in models --------------------------------------------------------------------------
-def test_models_dir_is_the_repository_params_directory():
-    """Built-in names resolve in <repo>/params/models, next to src/ffr."""
-    assert models_dir() == Path(ffr.__file__).resolve().parents[2] / "params" / "models"
+def test_models_dir_is_the_package_data_directory():
+    """Built-in names resolve in ffr/models/builtin, shipped with the package."""
+    assert models_dir() == Path(ffr.__file__).resolve().parent / "models" / "builtin"
     assert set(MY_MODELS) <= set(available_models())
 
 

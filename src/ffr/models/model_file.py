@@ -20,7 +20,6 @@ from typing import Any
 
 import numpy as np
 
-import ffr
 
 from ffr.engine.beam_element import BeamSection, SectionError
 from ffr.engine.multibody import INERTIA_OPTIONS, ModelError, MultibodySystem
@@ -74,12 +73,9 @@ class LoadedModel:
 
 # -- locating files ---------------------------------------------------------------------------
 def models_dir() -> Path:
-    """The directory of the built-in models: the repository's ``params/models`` (the package is
-    installed editable), or, in an installation without the repository, the package's own
-    ``models`` directory that pyproject's package data would hold."""
-    repo = Path(ffr.__file__).resolve().parents[2] / "params" / "models"
-    packaged = Path(ffr.__file__).resolve().parent / "models"
-    return packaged if not repo.is_dir() and packaged.is_dir() else repo
+    """The directory of the built-in models: ``ffr/models/builtin``, shipped as package data, so
+    an installed package (editable or not) finds them without the repository."""
+    return Path(__file__).resolve().parent / "builtin"
 
 
 def available_models() -> list[str]:
@@ -686,7 +682,7 @@ def load_model(name_or_path: str | Path, overrides: dict | None = None) -> Loade
     """Read a model file (or a built-in model name) and build it.
 
     Args:
-        name_or_path: a path to a YAML model file, or the name of a file in ``params/models``.
+        name_or_path: a path to a YAML model file, or the name of a built-in model (a file in ``models_dir()``).
         overrides: values merged into the file's top-level mapping before it is read, e.g.
             ``{"integrator": {"dt": 5e-4}, "inertia": "lumped"}`` or ``{"integrator.dt": 5e-4}``.
 
