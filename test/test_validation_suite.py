@@ -31,7 +31,9 @@ def test_spin_up_without_stiffening_really_diverges():
 
 
 def test_lumped_inertia_option_differs_measurably():
-    """Paper-faithful lumped inertia vs consistent: same rigid inertia, different first frequency."""
+    """Paper-faithful lumped inertia vs consistent: same rigid inertia (round-off: measured <= 1 eps,
+    bound 100 eps), different first frequency: lumped 5.3 % lower at 3 panel elements (1.355 against
+    1.431 Hz); band 2 % to 10 %."""
     import numpy as np
 
     from ffr.satellite_models import build, chaser_spec
@@ -40,8 +42,9 @@ def test_lumped_inertia_option_differs_measurably():
     f = {}
     for option in ("consistent", "lumped"):
         sat = build(chaser_spec(elements=3, inertia=option))
-        assert np.allclose(sat.report["model_inertia_kg_m2"], [1521.0, 1322.0, 560.0], rtol=1e-9)
+        assert np.allclose(sat.report["model_inertia_kg_m2"], [1521.0, 1322.0, 560.0], rtol=100 * np.finfo(float).eps,
+                           atol=0)
         f[option] = linearised_frequencies_hz(Simulation(sat.system.compile()), drop_below_hz=1e-6)[0]
     # lumped masses under-represent the bending mode's inertia distribution: lower frequency
     assert f["lumped"] < f["consistent"]
-    assert 1e-3 < (f["consistent"] - f["lumped"]) / f["consistent"] < 0.1
+    assert 0.02 < (f["consistent"] - f["lumped"]) / f["consistent"] < 0.1
