@@ -175,7 +175,9 @@ def test_batch_run_writes_all_files_with_documented_keys_and_consistent_shapes(t
         assert key in summary, key
     assert summary["sim_time_s"] == pytest.approx(20.0)
     assert summary["settled"] is False  # 20 s < the 60 s hold: cannot count as settled
-    assert summary["inertia_report"]["model_inertia_kg_m2"] == pytest.approx([1521.0, 1322.0, 560.0], rel=1e-12)
+    # round-off (measured <= 1 eps), bound 100 eps
+    assert summary["inertia_report"]["model_inertia_kg_m2"] == pytest.approx([1521.0, 1322.0, 560.0],
+                                                                            rel=100 * np.finfo(float).eps)
     series = load_timeseries(out / "timeseries.npz")
     n = 2001
     assert series.t.shape == (n,)
@@ -196,16 +198,17 @@ def test_flexible_and_rigid_chaser_agree_closely_but_not_exactly():
     """Same 30 s synchronisation on the flexible chaser and on a rigid body with the model's total
     inertia. The panel's elastic motion carries angular momentum of order
     (m L^2 / 3)(delta omega_1 / L) ~ 70 kg m^2 x (0.7 mm x 3.1 rad/s / 2.9 m) ~ 0.05 N m s, i.e. a
-    rate difference of order 0.002-0.01 deg/s on axes of 560-1521 kg m^2. Bounds: the rates differ
-    by less than 0.05 deg/s (1.4 % of the 3.5 deg/s scale) and by more than 1e-4 deg/s (far above
-    the integrators' agreement for a rigid body, ~1e-9)."""
+    rate difference of order 0.002-0.01 deg/s on axes of 560-1521 kg m^2 (measured 0.0095 deg/s).
+    Bounds: the rates differ by less than 0.05 deg/s (1.4 % of the 3.5 deg/s scale) and by more
+    than 1e-3 deg/s (ten times below the measured value, far above the integrators' agreement for
+    a rigid body, ~1e-9)."""
     flexible = _chaser_sync(30.0)
     rigid = copy.deepcopy(flexible)
     rigid["ffr_plant_node"]["ros__parameters"]["plant"] = "rigid"
     a = execute(build_scenario(flexible))
     b = execute(build_scenario(rigid))
     diff = np.rad2deg(np.max(np.abs(a.series.omega - b.series.omega)))
-    assert 1e-4 < diff < 0.05
+    assert 1e-3 < diff < 0.05
     assert b.summary["peak_tip_deflection_m"] == 0.0
     assert a.summary["peak_tip_deflection_m"] > 0.0
 
@@ -220,7 +223,8 @@ def test_run_that_diverges_is_stopped_reported_and_still_written(tmp_path, capsy
     assert summary["stopped_early"] and summary["failure"] == "diverged"
     assert summary["settled"] is False and "diverged" in summary["note"]
     assert summary["peak_rate_deg_s"] > 60.0
-    assert summary["inertia_report"]["model_inertia_kg_m2"][1] < 1e-3 * 27282.0
+    # only the panels' own thin sections about their axis: measured 0.054 kg m^2 = 2.0e-6 of it
+    assert summary["inertia_report"]["model_inertia_kg_m2"][1] < 1e-5 * 27282.0
     series = load_timeseries(tmp_path / "out" / "timeseries.npz")
     assert 1 <= len(series.t) < 100 and series.omega.shape == (len(series.t), 3)
     # The user was told why before the run, and the summary keeps it: only the y axis is short.

@@ -28,8 +28,10 @@ def _ffr_sim(*args: str, cwd: Path) -> subprocess.CompletedProcess:
 
 def test_simulate_rigid_body_writes_consistent_files(tmp_path):
     """1 s at dt = 1e-3 recorded every 10 steps: 101 samples of one node; unit quaternions;
-    meta.json agrees with the arrays; a torque-free rigid body keeps its total energy to 1e-8
-    relative (generalised-alpha drift measured ~1e-10) with no Newton failure."""
+    meta.json agrees with the arrays; a torque-free rigid body keeps its total energy to 1e-9
+    relative (generalised-alpha drift measured 1.06e-10) with no Newton failure. Quaternion norms
+    and the free flight x = 0.1 t hold to round-off (measured 0.5 eps and 1.8e-15 m over 1000
+    steps; bounds 10 eps and 1.5e-14 m)."""
     out = tmp_path / "run"
     r = _ffr_sim("simulate", "rigid_body", "--t-end", "1", "--out", str(out), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
@@ -45,23 +47,25 @@ def test_simulate_rigid_body_writes_consistent_files(tmp_path):
     assert a["track_body_rates"].shape == (nt, 3) and a["track_pseudo_angles"].shape == (nt, 3)
     for key in ("kinetic", "elastic", "external_work", "dissipated", "total"):
         assert a[key].shape == (nt,)
-    np.testing.assert_allclose(np.linalg.norm(a["quaternions"], axis=-1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(a["quaternions"], axis=-1), 1.0, rtol=0,
+                               atol=10 * np.finfo(float).eps)
     assert list(a["node_names"]) == ["body"] == meta["nodes"]
     # the body started with v = (0.1, 0, 0) m/s and no force acts: x = 0.1 t
-    np.testing.assert_allclose(a["positions"][:, 0, 0], 0.1 * a["t"], atol=1e-9)
+    np.testing.assert_allclose(a["positions"][:, 0, 0], 0.1 * a["t"], rtol=0, atol=1.5e-14)
     assert meta["model"] == "rigid_body"
     assert meta["source"] == str(models_dir() / "rigid_body.yaml")
     assert meta["steps"] == 1000 and meta["samples"] == nt
     assert meta["settings"]["dt"] == 1e-3
     assert meta["newton"]["failures"] == 0 and meta["newton"]["mean_per_step"] >= 1
     assert meta["energy"]["drift_abs"] == pytest.approx(np.max(np.abs(a["total"] - a["total"][0])))
-    assert meta["energy"]["drift_rel"] < 1e-8
+    assert meta["energy"]["drift_rel"] < 1e-9
     assert meta["wall_time_s"] > 0
 
 
 def test_modes_cantilever_matches_euler_bernoulli(tmp_path):
-    """First clamped-free bending frequency (beta_1 L = 1.875104) within 0.5 % (10 elements with
-    8 Craig-Bampton modes converge to ~1e-5); bending in both planes gives a pair."""
+    """First clamped-free bending frequency (beta_1 L = 1.875104): 10 elements with 8 Craig-Bampton
+    modes are measured 6.0e-6 above it (bound 5e-5); bending in both planes gives a pair; the second
+    bending frequency is measured 1.7e-4 above Euler-Bernoulli (bound 1e-3)."""
     r = _ffr_sim("modes", "cantilever", "--json", "--count", "4", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     f = json.loads(r.stdout)["frequencies_hz"]
@@ -71,9 +75,9 @@ def test_modes_cantilever_matches_euler_bernoulli(tmp_path):
     a, E, rho = float(sec["side"]), float(sec["E"]), float(sec["rho"])
     L = float(spec["nodes"][1]["position"][0])
     f1 = 1.875104069 ** 2 * math.sqrt(E * a ** 4 / 12 / (rho * a * a * L ** 4)) / (2 * math.pi)
-    assert f[0] == pytest.approx(f1, rel=5e-3)
-    assert f[1] == pytest.approx(f1, rel=5e-3)
-    assert f[2] == pytest.approx(f1 * (4.694091133 / 1.875104069) ** 2, rel=5e-3)
+    assert f[0] == pytest.approx(f1, rel=5e-5)
+    assert f[1] == pytest.approx(f1, rel=5e-5)
+    assert f[2] == pytest.approx(f1 * (4.694091133 / 1.875104069) ** 2, rel=1e-3)
 
 
 def test_bad_model_name_exits_2_with_one_line(tmp_path):

@@ -27,6 +27,12 @@ from ffr.saturation import Saturation, SaturationError
 from ffr.sensor_model import SensorModel, SensorModelError
 
 J_TEST = np.array([2.0, 3.0, 4.0])
+# Tolerances: at most ten times the error measured when they were set (noted beside each), or, where
+# that error is round-off, a stated number of eps times the quantity's scale. Hand-computed law
+# values of size 0.1-8 from a handful of operations: measured at most 8 eps (1 ulp of 8 is 2 eps),
+# bound HAND = 100 eps.
+EPS = float(np.finfo(float).eps)
+HAND = 100 * EPS
 
 
 def _state(theta=(0.0, 0.0, 0.0), omega=(0.0, 0.0, 0.0), omega_dot=(0.0, 0.0, 0.0), t=0.0) -> HubState:
@@ -39,14 +45,14 @@ def _ref(theta=(0.0, 0.0, 0.0), omega=(0.0, 0.0, 0.0), omega_dot=(0.0, 0.0, 0.0)
                      q_RN=np.array([0.0, 0.0, 0.0, 1.0]), omega_dot_RN_R=np.array(omega_dot, float), phase="test")
 
 
-# --- laws against hand-computed values (all to 1e-12) -----------------------------------------
+# --- laws against hand-computed values (all to HAND = 100 eps) ----------------------------------
 
 def test_pd_law_hand_computed():
     """Eq. 27 with kp=(2,3,4), kd=(10,20,30), e=(0.5,-1,0.25), e_dot=(0.1,0.2,-0.3): M=(-2,-1,8)."""
     law = PDController(kp=[2.0, 3.0, 4.0], kd=[10.0, 20.0, 30.0])
     state = _state(theta=[0.6, -0.5, 0.25], omega=[0.3, 0.2, -0.2])
     ref = _ref(theta=[0.1, 0.5, 0.0], omega=[0.2, 0.0, 0.1])
-    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-2.0, -1.0, 8.0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-2.0, -1.0, 8.0], rtol=0, atol=HAND)
 
 
 def test_pd_reference_feedforward_hand_computed():
@@ -54,7 +60,7 @@ def test_pd_reference_feedforward_hand_computed():
     law = PDController(kp=1.0, kd=1.0, feedforward="reference", model_inertia=J_TEST)
     state = _state(theta=[0.0, 0.0, 0.0], omega=[1.0, 1.0, 0.0])
     ref = _ref(omega=[1.0, 1.0, 0.0], omega_dot=[0.5, 0.0, -1.0])
-    np.testing.assert_allclose(law.compute(state, ref, 0.0), [1.0, 0.0, -3.0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(law.compute(state, ref, 0.0), [1.0, 0.0, -3.0], rtol=0, atol=HAND)
 
 
 def test_ndi_law_hand_computed():
@@ -62,7 +68,7 @@ def test_ndi_law_hand_computed():
     law = NDIController(kp=1.0, kd=2.0, model_inertia=J_TEST)
     state = _state(theta=[0.5, -1.0, 0.25], omega=[1.0, 1.0, 0.0])
     ref = _ref(omega=[0.9, 0.8, 0.3])
-    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-1.4, 1.8, 2.4], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-1.4, 1.8, 2.4], rtol=0, atol=HAND)
 
 
 def test_indi_law_hand_computed():
@@ -72,9 +78,9 @@ def test_indi_law_hand_computed():
     law.record_applied(np.array([1.0, 2.0, 3.0]))
     state = _state(theta=[0.5, -1.0, 0.25], omega=[0.3, 0.2, -0.1], omega_dot=[0.1, -0.2, 0.05])
     ref = _ref(omega=[0.1, 0.0, 0.0], omega_dot=[0.01, 0.0, 0.0])
-    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-1.98, 7.4, 1.6], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-1.98, 7.4, 1.6], rtol=0, atol=HAND)
     law.reset()
-    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-2.98, 5.4, -1.4], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-2.98, 5.4, -1.4], rtol=0, atol=HAND)
 
 
 def test_indi_without_feedforward_is_paper_literal():
@@ -83,7 +89,7 @@ def test_indi_without_feedforward_is_paper_literal():
     state = _state(theta=[0.5, -1.0, 0.25], omega=[0.3, 0.2, -0.1])
     ref = _ref(omega=[0.1, 0.0, 0.0], omega_dot=[0.01, 0.0, 0.0])
     # u2 = (-0.5, 1, -0.25); v = -2 (0.8, -0.8, 0.15) = (-1.6, 1.6, -0.3); J v = (-3.2, 4.8, -1.2)
-    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-3.2, 4.8, -1.2], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-3.2, 4.8, -1.2], rtol=0, atol=HAND)
 
 
 def test_rate_law_hand_computed():
@@ -91,12 +97,13 @@ def test_rate_law_hand_computed():
     law = RateController(kr=[1.0, 2.0, 3.0])
     state = _state(omega=[0.2, -0.1, 0.5], theta=[9.0, 9.0, 9.0])
     ref = _ref(omega=[0.1, 0.1, 0.2], theta=[np.nan] * 3)
-    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-0.1, 0.4, -0.9], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(law.compute(state, ref, 0.0), [-0.1, 0.4, -0.9], rtol=0, atol=HAND)
 
 
 def test_indi_equals_ndi_with_perfect_model_and_exact_acceleration():
     """With omega_dot_0 = J^-1 (M_c0 - w x J w) (a rigid plant under M_c0), Eq. 36 collapses to
-    Eq. 28 with K_p,NDI = K_d K_p and K_d,NDI = K_d, for any state (1e-10 relative)."""
+    Eq. 28 with K_p,NDI = K_d K_p and K_d,NDI = K_d, for any state (to round-off: measured 1.6e-15
+    relative element by element, bound 1e-14)."""
     rng = np.random.default_rng(7)
     j = np.diag(J_CHASER)
     kp, kd = np.array([0.2, 0.3, 0.1]), np.array([0.5, 0.6, 0.7])
@@ -109,7 +116,7 @@ def test_indi_equals_ndi_with_perfect_model_and_exact_acceleration():
         ref = _ref(theta=rng.normal(size=3), omega=rng.normal(size=3) * 0.1, omega_dot=rng.normal(size=3) * 1e-3)
         indi.record_applied(m0)
         expected = ndi.compute(state, ref, 0.0)
-        np.testing.assert_allclose(indi.compute(state, ref, 0.0), expected, rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(indi.compute(state, ref, 0.0), expected, rtol=1e-14, atol=0)
 
 
 @pytest.mark.parametrize("law", [
@@ -241,8 +248,10 @@ def test_ideal_sensor_returns_true_state_copy():
 
 
 def test_sensor_noise_statistics_and_bias():
-    """N = 20000 samples: mean = bias within 5 sigma/sqrt(N); std = sigma within 3 %
-    (the sample std has relative standard error 1/sqrt(2N) = 0.5 %)."""
+    """N = 20000 samples: mean = bias within 5 sigma/sqrt(N); std = sigma within 5/sqrt(2N) = 2.5 %
+    (the sample std has relative standard error 1/sqrt(2N) = 0.5 %). Random draws: the bounds are
+    5 standard errors (per-check false-alarm probability ~6e-7 for any seed), not ten times what
+    seed 11 gives (measured at most 2.0 and 1.6 standard errors)."""
     sigma_rate, sigma_angle, sigma_acc = 1e-4, 2e-4, 3e-4
     bias_rate, bias_angle = np.array([1e-3, -2e-3, 0.0]), np.array([0.0, 5e-3, -5e-3])
     sensor = SensorModel(sigma_rate, sigma_angle, sigma_acc, bias_rate, bias_angle, seed=11)
@@ -253,22 +262,24 @@ def test_sensor_noise_statistics_and_bias():
                               ("omega_dot_BN_B", sigma_acc, np.zeros(3))):
         values = np.array([getattr(s, name) for s in samples])
         assert np.all(np.abs(values.mean(axis=0) - bias) < 5 * sigma / np.sqrt(n)), name
-        assert np.all(np.abs(values.std(axis=0) / sigma - 1.0) < 0.03), name
-    # Per-axis noise is independent: off-diagonal correlation below 5/sqrt(N).
+        assert np.all(np.abs(values.std(axis=0) / sigma - 1.0) < 5 / np.sqrt(2 * n)), name
+    # Per-axis noise is independent: off-diagonal correlation below 5/sqrt(N) (5 standard errors;
+    # measured 1.8).
     rates = np.array([s.omega_BN_B for s in samples])
     corr = np.corrcoef(rates.T)
     assert np.max(np.abs(corr - np.diag(np.diag(corr)))) < 5 / np.sqrt(n)
 
 
 def test_sensor_angle_error_rotates_quaternion_consistently():
-    """The measured quaternion differs from the true one by the same body rotation as theta (1e-12)."""
+    """The measured quaternion differs from the true one by the same body rotation as theta (round-off
+    of unit quaternion products: measured 0.6 eps, bound 10 eps)."""
     sensor = SensorModel(angle_noise_std=1e-3, angle_bias=[1e-3, 0.0, -2e-3], seed=3)
     true = _state()
     true.q_BN = np.array([0.1, -0.2, 0.3, 0.9]) / np.linalg.norm([0.1, -0.2, 0.3, 0.9])
     measured = sensor.measure(true)
     delta_theta = measured.theta_pseudo - true.theta_pseudo
     delta_q = rotation_vector(quat_multiply(quat_conjugate(true.q_BN), measured.q_BN))
-    np.testing.assert_allclose(delta_q, delta_theta, atol=1e-12)
+    np.testing.assert_allclose(delta_q, delta_theta, rtol=0, atol=10 * EPS)
 
 
 @pytest.mark.parametrize("delay", [0, 1, 3])
@@ -312,8 +323,10 @@ def test_sensor_parameters_validated():
 
 @pytest.mark.parametrize("preset", ["chaser", "stack"])
 def test_designed_gains_place_poles_at_requested_frequency_and_damping(preset):
-    """For each axis the closed-loop polynomials have |s| = omega_n and -Re(s)/|s| = zeta (1e-9):
-    PD s^2 + (K_d/J) s + K_p/J; NDI s^2 + K_d s + K_p; INDI s^2 + K_d s + K_d K_p; rate s + K_r/J."""
+    """For each axis the closed-loop polynomials have |s| = omega_n and -Re(s)/|s| = zeta:
+    PD s^2 + (K_d/J) s + K_p/J; NDI s^2 + K_d s + K_p; INDI s^2 + K_d s + K_d K_p; rate s + K_r/J.
+    Round-off of np.roots' companion eigenvalues: measured <= 1 eps, bound 100 eps; rate gain exact
+    (bound 10 eps)."""
     p = GAIN_PRESETS[preset]
     g = design_gains(p.inertia, p.bandwidth, p.damping, p.rate_bandwidth)
     for i in range(3):
@@ -321,9 +334,9 @@ def test_designed_gains_place_poles_at_requested_frequency_and_damping(preset):
         for coeffs in ([1, g["pd_kd"][i] / j, g["pd_kp"][i] / j], [1, g["ndi_kd"][i], g["ndi_kp"][i]],
                        [1, g["indi_kd"][i], g["indi_kd"][i] * g["indi_kp"][i]]):
             roots = np.roots(coeffs)
-            np.testing.assert_allclose(np.abs(roots), p.bandwidth, rtol=1e-9)
-            np.testing.assert_allclose(-roots.real / np.abs(roots), p.damping, rtol=1e-9)
-        assert g["rate_kr"][i] / j == pytest.approx(p.rate_bandwidth, rel=1e-12)
+            np.testing.assert_allclose(np.abs(roots), p.bandwidth, rtol=100 * EPS)
+            np.testing.assert_allclose(-roots.real / np.abs(roots), p.damping, rtol=100 * EPS)
+        assert g["rate_kr"][i] / j == pytest.approx(p.rate_bandwidth, rel=10 * EPS)
     assert np.all(g["indi_kd"] > g["indi_kp"])  # time-scale separation: inner loop faster
 
 

@@ -28,6 +28,10 @@ from ffr.guidance import (
 from ffr.plant_interface import HubState
 
 RNG = np.random.default_rng(20190107)
+# Tolerances: at most ten times the error measured when they were set (noted beside each), or, where
+# that error is round-off, a stated number of eps times the quantity's scale (unit quaternions and
+# rotation matrices: scale 1).
+EPS = float(np.finfo(float).eps)
 
 
 def _random_unit_quaternion() -> np.ndarray:
@@ -44,35 +48,40 @@ def _axis_angle_matrix(axis: np.ndarray, angle: float) -> np.ndarray:
 # --- quaternion utilities -------------------------------------------------------------------
 
 def test_rotation_matrix_matches_rodrigues_for_scalar_last_quaternion():
-    """(sin(a/2) k, cos(a/2)) must give Rodrigues' matrix for angle a about k (1e-14)."""
+    """(sin(a/2) k, cos(a/2)) must give Rodrigues' matrix for angle a about k (round-off: measured 2 eps,
+    bound 10 eps)."""
     for _ in range(20):
         axis = RNG.normal(size=3)
         angle = RNG.uniform(-np.pi, np.pi)
         k = axis / np.linalg.norm(axis)
         q = np.concatenate([np.sin(angle / 2) * k, [np.cos(angle / 2)]])
-        np.testing.assert_allclose(rotation_matrix(q), _axis_angle_matrix(axis, angle), atol=1e-14)
+        np.testing.assert_allclose(rotation_matrix(q), _axis_angle_matrix(axis, angle), rtol=0, atol=10 * EPS)
 
 
 def test_quaternion_matrix_round_trip_and_product_composition():
-    """q -> C -> q returns +/-q; C(p ⊗ q) = C(p) C(q); conj is the inverse (all to 1e-13)."""
+    """q -> C -> q returns +/-q; C(p ⊗ q) = C(p) C(q); conj is the inverse (round-off: measured 1.1,
+    3.5 and 2 eps; bounds 10, 30 and 4.5 eps)."""
     for _ in range(50):
         p, q = _random_unit_quaternion(), _random_unit_quaternion()
         back = quat_from_rotation_matrix(rotation_matrix(q))
-        assert min(np.linalg.norm(back - q), np.linalg.norm(back + q)) < 1e-13
-        np.testing.assert_allclose(rotation_matrix(quat_multiply(p, q)), rotation_matrix(p) @ rotation_matrix(q), atol=1e-13)
+        assert min(np.linalg.norm(back - q), np.linalg.norm(back + q)) < 10 * EPS
+        np.testing.assert_allclose(rotation_matrix(quat_multiply(p, q)), rotation_matrix(p) @ rotation_matrix(q), rtol=0,
+                                   atol=30 * EPS)
         np.testing.assert_allclose(quat_multiply(q, quat_conjugate(q)), [0, 0, 0, 1], atol=1e-15)
 
 
 def test_rotation_vector_inverts_exponential_map():
-    """rotation_vector(exp(phi)) = phi for |phi| < pi, including near zero (1e-12)."""
+    """rotation_vector(exp(phi)) = phi for |phi| < pi, including near zero (round-off: measured < 1 eps,
+    bound 10 eps)."""
     for scale in (1e-10, 1e-3, 1.0, 3.0):
         phi = RNG.normal(size=3)
         phi = scale * phi / np.linalg.norm(phi)
-        np.testing.assert_allclose(rotation_vector(quat_from_rotation_vector(phi)), phi, atol=1e-12)
+        np.testing.assert_allclose(rotation_vector(quat_from_rotation_vector(phi)), phi, rtol=0, atol=10 * EPS)
 
 
 def test_attitude_error_vector_is_small_rotation_between_frames():
-    """B = R rotated by a small delta (body axes): the error vector equals delta to O(|delta|^2)."""
+    """B = R rotated by a small delta (body axes): the error vector equals delta up to the higher-order
+    terms of the error parametrisation (measured 1.7e-12 for |delta| = 3.7e-4, bound 1e-11)."""
     q_RN = _random_unit_quaternion()
     delta = np.array([1e-4, -2e-4, 3e-4])
     q_BN = quat_multiply(q_RN, quat_from_rotation_vector(delta))
@@ -82,38 +91,41 @@ def test_attitude_error_vector_is_small_rotation_between_frames():
 
 
 def test_quaternion_derivative_matches_finite_difference_of_body_rotation():
-    """q(t+h) = q ⊗ exp(omega h) for constant body rates: derivative agrees to O(h^2) (1e-9)."""
+    """q(t+h) = q ⊗ exp(omega h) for constant body rates: derivative agrees up to the central
+    difference's round-off eps / h = 2.2e-11 (truncation h^2 |omega|^3 / 48 ~ 1e-13): measured
+    1.0e-11, bound 4 eps / h."""
     q = _random_unit_quaternion()
     omega = np.array([0.3, -0.1, 0.2])
     h = 1e-5
     forward = quat_multiply(q, quat_from_rotation_vector(omega * h))
     backward = quat_multiply(q, quat_from_rotation_vector(-omega * h))
-    np.testing.assert_allclose(quat_derivative(q, omega), (forward - backward) / (2 * h), atol=1e-9)
+    np.testing.assert_allclose(quat_derivative(q, omega), (forward - backward) / (2 * h), rtol=0, atol=4 * EPS / h)
 
 
 # --- torque-free target --------------------------------------------------------------------
 
 @pytest.mark.parametrize("rates_deg_s", [(3.5, 3.5, 3.5), (1.5, 1.5, 1.5), (0.0, 0.0, 3.5), (3.5, -0.2, 1.0)])
 def test_target_conserves_inertial_momentum_and_energy_over_600_s(rates_deg_s):
-    """Torque-free body: H_N (magnitude and direction) and T constant to 1e-9 relative over 600 s.
+    """Torque-free body: H_N (magnitude and direction) and T constant over 600 s.
 
-    DOP853 at rtol 1e-12 keeps the invariants to ~1e-11; 1e-9 leaves two decades of margin.
+    DOP853 at rtol 1e-12 keeps the invariants to 8.3e-12 (H) and 4.2e-12 (T) at worst over the
+    four cases (deterministic): bounds 5e-11 and 3e-11. |q| stays 1 to 1 eps (bound 10 eps).
     """
     target = TorqueFreeTarget(J_TARGET_ENVISAT, np.deg2rad(rates_deg_s))
     h0, t0 = target.angular_momentum_N(0.0), target.kinetic_energy(0.0)
     for t in np.linspace(0.0, 600.0, 241):
         h = target.angular_momentum_N(float(t))
-        assert np.linalg.norm(h - h0) <= 1e-9 * np.linalg.norm(h0)
-        assert abs(target.kinetic_energy(float(t)) - t0) <= 1e-9 * t0
+        assert np.linalg.norm(h - h0) <= 5e-11 * np.linalg.norm(h0)
+        assert abs(target.kinetic_energy(float(t)) - t0) <= 3e-11 * t0
         q, _, _ = target.state(float(t))
-        assert abs(np.linalg.norm(q) - 1.0) < 1e-12
+        assert abs(np.linalg.norm(q) - 1.0) < 10 * EPS
 
 
 def test_axisymmetric_target_matches_analytic_precession():
     """J = diag(a, b, b): omega_1 constant, transverse rate rotating at lambda = (a-b) omega_1 / b.
 
-    Closed-form solution of Euler's equations (Eq. 25 with M = 0); tolerance 1e-10 rad/s over
-    300 s (integrator tolerance 1e-12 relative on rates of 0.06 rad/s).
+    Closed-form solution of Euler's equations (Eq. 25 with M = 0); integrator tolerance 1e-12
+    relative on rates of 0.06 rad/s: measured 6.5e-14 rad/s over 300 s, bound 5e-13.
     """
     a, b = 16969.0, 127000.0
     w1, wp = 0.06, 0.04
@@ -121,26 +133,27 @@ def test_axisymmetric_target_matches_analytic_precession():
     lam = (a - b) * w1 / b
     for t in np.linspace(0.0, 300.0, 61):
         _, omega, _ = target.state(float(t))
-        np.testing.assert_allclose(omega, [w1, wp * np.cos(lam * t), wp * np.sin(lam * t)], atol=1e-10)
+        np.testing.assert_allclose(omega, [w1, wp * np.cos(lam * t), wp * np.sin(lam * t)], rtol=0, atol=5e-13)
 
 
 def test_reference_theta_dot_equals_omega():
     """Eq. (24): the central difference of theta_R equals omega_R.
 
-    h = 1e-3 s: truncation h^2/6 |theta'''| ~ 1e-7 * 5e-3 = 5e-10 rad/s and interpolant error
-    ~1e-12/h; tolerance 2e-9 rad/s. Off-grid times exercise the interpolant, grid times the table.
+    h = 1e-3 s: truncation h^2/6 |theta'''| and interpolant error ~1e-12/h; measured 5.1e-11
+    rad/s, bound 4e-10 rad/s. Off-grid times exercise the interpolant, grid times the table.
     """
     guidance = SynchronisationGuidance(np.deg2rad([3.5, 3.5, 3.5]))
     h = 1e-3
     for t in list(RNG.uniform(1.0, 590.0, 30)) + [10.0, 250.0, 400.0]:
         ref = guidance.reference(float(t))
         diff = (guidance.reference(t + h).theta_R - guidance.reference(t - h).theta_R) / (2 * h)
-        np.testing.assert_allclose(diff, ref.omega_RN_R, atol=2e-9)
+        np.testing.assert_allclose(diff, ref.omega_RN_R, rtol=0, atol=4e-10)
 
 
 def test_reference_omega_dot_is_euler_acceleration():
-    """omega_dot_R = J^-1 (-omega x J omega) at the reference rates, to 1e-12 (same rates in, so
-    only rounding separates the two); and it matches the finite difference of omega_R (1e-9)."""
+    """omega_dot_R = J^-1 (-omega x J omega) at the reference rates (same rates in, so only rounding
+    separates the two: measured exact, bound 10 eps of its ~4e-3 rad/s^2 scale); and it matches the
+    finite difference of omega_R (measured 4.7e-12, bound 4e-11)."""
     guidance = SynchronisationGuidance(np.deg2rad([3.5, 3.5, 3.5]))
     j = J_TARGET_ENVISAT
     h = 1e-3
@@ -148,18 +161,19 @@ def test_reference_omega_dot_is_euler_acceleration():
         ref = guidance.reference(float(t))
         w = ref.omega_RN_R
         expected = np.linalg.solve(np.diag(j), -np.cross(w, j * w))
-        np.testing.assert_allclose(ref.omega_dot_RN_R, expected, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ref.omega_dot_RN_R, expected, rtol=0, atol=10 * EPS * np.abs(expected).max())
         diff = (guidance.reference(t + h).omega_RN_R - guidance.reference(t - h).omega_RN_R) / (2 * h)
-        np.testing.assert_allclose(diff, ref.omega_dot_RN_R, atol=1e-9)
+        np.testing.assert_allclose(diff, ref.omega_dot_RN_R, rtol=0, atol=4e-11)
 
 
 def test_grid_table_and_interpolant_agree():
-    """Control-tick queries come from a table filled by the same interpolant: equal to 1e-13."""
+    """Control-tick queries come from a table filled by the same interpolant: equal to round-off
+    (measured 42 eps = 9.3e-15, bound 5e-14)."""
     with_table = TorqueFreeTarget(J_TARGET_ENVISAT, np.deg2rad([3.5, 3.5, 3.5]))
     without = TorqueFreeTarget(J_TARGET_ENVISAT, np.deg2rad([3.5, 3.5, 3.5]), grid_dt=None)
     for t in (0.01, 1.23, 199.99, 200.0, 200.01, 555.55):
         for a, b in zip(with_table.state(t), without.state(t)):
-            np.testing.assert_allclose(a, b, atol=1e-13)
+            np.testing.assert_allclose(a, b, rtol=0, atol=5e-14)
 
 
 def test_synchronisation_reference_starts_at_initial_state():

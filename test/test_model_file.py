@@ -19,6 +19,9 @@ from ffr.model_file import (ModelFileError, available_models, load_model, merge_
 from ffr.multibody import MultibodySystem
 from ffr.trajectory import run_recorded
 
+# Physics tolerances: at most ten times the error measured when they were set (noted beside each),
+# or, where that error is round-off, a stated number of eps times the quantity's scale.
+EPS = float(np.finfo(float).eps)
 MY_MODELS = ("spherical_beam", "spin_up_beam", "cantilever", "rigid_body")
 
 
@@ -73,7 +76,8 @@ def test_builtin_model_loads_and_compiles(name):
 
 def test_spin_up_chain_structure():
     """beam_chain with 10 elements: 2 + 9 nodes equally spaced on the 10 m line, 10 two-node bodies
-    in order from the hub, the hub's rotation prescribed about z."""
+    in order from the hub, the hub's rotation prescribed about z (positions and mass measured exact
+    to round-off: 0 and 0.7 eps; bounds 10 eps of the 10 m length and 10 eps)."""
     m = load_model("spin_up_beam")
     sys_ = m.system
     names = [n.name for n in sys_.nodes]
@@ -81,7 +85,7 @@ def test_spin_up_chain_structure():
     assert names[2:] == [f"beam_{k}" for k in range(1, 10)]
     for k in range(1, 10):
         np.testing.assert_allclose(sys_.nodes[names.index(f"beam_{k}")].position, [k, 0.0, 0.0],
-                                   atol=1e-12)
+                                   rtol=0, atol=10 * EPS * 10.0)
     assert [b.name for b in sys_.bodies] == [f"beam_{k}" for k in range(1, 11)]
     chain = [names.index("hub")] + [names.index(f"beam_{k}") for k in range(1, 10)] + [names.index("tip")]
     for k, b in enumerate(sys_.bodies):
@@ -89,35 +93,37 @@ def test_spin_up_chain_structure():
     (p,) = sys_.prescribed
     assert p.node == names.index("hub") and p.kind == "rotation"
     np.testing.assert_allclose(p.axis, [0.0, 0.0, 1.0])
-    # Kane data: rho A = 1.2 kg/m over 10 m; each body carries 1 m of it (to 1e-12 relative)
+    # Kane data: rho A = 1.2 kg/m over 10 m; each body carries 1 m of it (round-off)
     total = sum(_rigid_mass(b) for b in sys_.bodies)
-    assert total == pytest.approx(12.0, rel=1e-12)
+    assert total == pytest.approx(12.0, rel=10 * EPS)
 
 
 def test_spherical_beam_numbers_are_the_si_reading_of_cardona():
-    """Mass rho A L = 7.8e9 * 9e-6 * 0.14142 = 9928 kg (mm-t-s reading, docs/references.md), to 1e-4
-    (the length is 100 sqrt 2 mm, printed as 141.42)."""
+    """Mass rho A L = 7.8e9 * 9e-6 * 0.14142 = 9928 kg (mm-t-s reading, docs/references.md), to 5e-5:
+    the length is 100 sqrt 2 mm, printed as 141.42, whose 5 digits round by up to 3.5e-5 (measured
+    9.6e-6, the same for the tip distance)."""
     m = load_model("spherical_beam")
     (body,) = m.system.bodies
     assert len(body.nodes) == 3
-    assert _rigid_mass(body) == pytest.approx(7.8e9 * 9e-6 * 0.14142, rel=1e-4)
+    assert _rigid_mass(body) == pytest.approx(7.8e9 * 9e-6 * 0.14142, rel=5e-5)
     tip = m.system.nodes[2].position
-    assert np.linalg.norm(tip) == pytest.approx(0.14142, rel=1e-4)
+    assert np.linalg.norm(tip) == pytest.approx(0.14142, rel=5e-5)
     assert tip[2] == 0.0  # horizontal beam, the assumed benchmark geometry
 
 
 def test_spherical_beam_torque_phase_follows_the_torque():
     """During the torque phase the inertial angular momentum about the fixed joint grows as
     H_z = 0.2 N m * t whatever the beam does elastically (the joint reaction has no moment about
-    the joint): 1e-7 relative (integrator accuracy at dt = 1e-3; measured ~4e-9). The tip sweeps
+    the joint): 3e-9 relative (integrator accuracy at dt = 1e-3; measured 3.6e-10). The tip sweeps
     like the rigid rod, angle = M t^2 / (2 J), J = m L^2 / 3, on which the suddenly applied root
     torque superposes a bending oscillation of amplitude of order M L / (10 EI) ~ 2e-4 rad; at
-    t = 10 s (swept 0.151 rad) the bound 0.5 % = 7.6e-4 rad leaves a factor ~4 over it."""
+    t = 10 s (swept 0.151 rad; measured 1.8e-4 rad = 1.2e-3 off) the bound 0.5 % = 7.6e-4 rad
+    leaves a factor ~4 over it."""
     m = load_model("spherical_beam")
     sim = m.simulation()
     sim.step(10000)
     H = sim.angular_momentum(np.zeros(3))
-    assert H[2] == pytest.approx(0.2 * sim.t, rel=1e-7)
+    assert H[2] == pytest.approx(0.2 * sim.t, rel=3e-9)
     mass, L = 7.8e9 * 9e-6 * 0.14142, 0.14142
     swept = math.atan2(sim.x[2, 1], sim.x[2, 0]) - math.pi / 4
     assert swept == pytest.approx(0.2 * sim.t ** 2 / (2 * mass * L ** 2 / 3), rel=5e-3)
@@ -125,9 +131,10 @@ def test_spherical_beam_torque_phase_follows_the_torque():
 
 def test_rigid_body_trajectory_conserves_momentum_with_scalar_last_quaternions():
     """Torque-free body: the inertial angular momentum R J R^T omega (R from the recorded
-    scalar-last quaternions, omega the recorded inertial rate) is constant to 1e-8 relative, which
-    also pins the quaternion convention (node to inertial). Sampling: 0.2 s every 10 steps gives
-    21 samples, t = 0 and the end included."""
+    scalar-last quaternions, omega the recorded inertial rate) is constant to 2e-9 relative
+    (integration error over 0.2 s, measured 2.6e-10), which also pins the quaternion convention
+    (node to inertial). Sampling: 0.2 s every 10 steps gives 21 samples, t = 0 and the end
+    included. The recorded body rates equal R^T omega to round-off (measured 2 eps, bound 10 eps)."""
     from scipy.spatial.transform import Rotation
 
     m = load_model("rigid_body")
@@ -142,10 +149,11 @@ def test_rigid_body_trajectory_conserves_momentum_with_scalar_last_quaternions()
         R = Rotation.from_quat(q).as_matrix()
         H.append(R @ J @ R.T @ v[3:])
     H = np.array(H)
-    assert np.max(np.abs(H - H[0])) < 1e-8 * np.linalg.norm(H[0])
+    assert np.max(np.abs(H - H[0])) < 2e-9 * np.linalg.norm(H[0])
     # the body rates are the inertial rate in node axes
     R_end = Rotation.from_quat(a["quaternions"][-1, 0]).as_matrix()
-    np.testing.assert_allclose(a["track_body_rates"][-1], R_end.T @ a["velocities"][-1, 0, 3:], atol=1e-12)
+    np.testing.assert_allclose(a["track_body_rates"][-1], R_end.T @ a["velocities"][-1, 0, 3:], rtol=0,
+                               atol=10 * EPS)
 
 
 # -- loader behaviour -------------------------------------------------------------------------
