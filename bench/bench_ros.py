@@ -37,7 +37,7 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 
 from ffr.batch_runner import run_from_params  # noqa: E402
-from ffr_plant_node.processes import domain_id_for, ros_environment  # noqa: E402
+from ffr_ros.processes import domain_id_for, ros_environment  # noqa: E402
 
 CHASER = REPO / 'params' / 'chaser_sync_indi.yaml'
 STACK = REPO / 'params' / 'stack_detumbling_rate_p_rigid_hub.yaml'

@@ -14,13 +14,11 @@ setup(
     zip_safe=True,
     maintainer='ffr bench team',
     maintainer_email='ffr-bench@example.com',
-    description='ROS 2 node of the flexible-spacecraft bench that integrates the flexible multibody plant and publishes its states; also holds the bag recorder (raw CDR into rosbag2 MCAP) and bag reading helpers.',
+    description='ROS 2 node of the flexible-spacecraft bench that integrates the flexible multibody plant, emulates its sensors, publishes its states and checks the torque commands it applies.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'ffr_recorder = ffr_plant_node.recorder:main',
             'ffr_plant_node = ffr_plant_node.plant_node:main',
-            'ffr_replay = ffr_plant_node.replay:main',
         ],
     },
 )

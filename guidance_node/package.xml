@@ -7,13 +7,13 @@
   <maintainer email="ffr-bench@example.com">ffr bench team</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- Topic names, QoS, wire encoding, parameter declarations, the node process. -->
+  <exec_depend>ffr_ros</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>ffr_msgs</exec_depend>
-  <!-- Topic contract, parameter declarations and the stop-signal handling are shared with the plant node. -->
-  <exec_depend>ffr_plant_node</exec_depend>
   <!-- The physics, guidance and control live in the pure-Python library ffr (src/ of this
        repository), installed with pip beside the ROS packages. -->
 

@@ -38,7 +38,7 @@ if [ -z "$DOMAIN" ]; then
   DOMAIN=0
   for params in "$(dirname "$BAG")"/*.yaml; do
     [ -f "$params" ] || continue
-    if INFO="$("$VENV/bin/python" -m ffr_plant_node.run_support check "$params" 2>/dev/null)"; then
+    if INFO="$("$VENV/bin/python" -m ffr_bag.run_support check "$params" 2>/dev/null)"; then
       eval "$INFO"; DOMAIN="$FFR_DOMAIN_ID"; break
     fi
   done

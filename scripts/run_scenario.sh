@@ -73,8 +73,8 @@ RUN_PARAMS="$OUT/$NAME.yaml"
 prepare_args=()
 [ -n "$DURATION" ] && prepare_args+=(--duration "$DURATION")
 [ -n "$MODE" ] && prepare_args+=(--mode "$MODE")
-"$PY" -m ffr_plant_node.run_support prepare "$PARAMS" "$RUN_PARAMS" "${prepare_args[@]}" || exit 2
-INFO="$("$PY" -m ffr_plant_node.run_support check "$RUN_PARAMS")" || exit 2
+"$PY" -m ffr_bag.run_support prepare "$PARAMS" "$RUN_PARAMS" "${prepare_args[@]}" || exit 2
+INFO="$("$PY" -m ffr_bag.run_support check "$RUN_PARAMS")" || exit 2
 eval "$INFO"
 
 [ -n "$BAG" ] || { if [ -n "$FFR_BAG_DIR" ]; then BAG="$FFR_BAG_DIR/${NAME}_$(basename "$OUT")"; else BAG="$OUT/bag"; fi; }
@@ -188,7 +188,7 @@ trap - INT TERM
 
 SUMMARY_RC=0
 if [ "$RECORD" = 1 ] && [ -f "$BAG/metadata.yaml" ]; then
-  "$PY" -m ffr_plant_node.run_support summarise --bag "$BAG" --params "$RUN_PARAMS" --out "$OUT" \
+  "$PY" -m ffr_bag.run_support summarise --bag "$BAG" --params "$RUN_PARAMS" --out "$OUT" \
     --report "$OUT/plant_report.json" || SUMMARY_RC=$?
 fi
 echo "run_scenario.sh: outputs in $OUT"

@@ -23,8 +23,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
 from scenario_runs import run_scenario, write_scenario  # noqa: E402
 
-from ffr_plant_node.bag_io import open_bag_reader  # noqa: E402
-from ffr_plant_node.processes import ProcessGroup, domain_id_for, ros_environment  # noqa: E402
+from ffr_bag.bag_io import open_bag_reader  # noqa: E402
+from ffr_ros.processes import ProcessGroup, domain_id_for, ros_environment  # noqa: E402
 
 EXTERNAL = Path(__file__).parent / 'ros_helpers' / 'external_rate_damper.py'
 GAIN = 500.0

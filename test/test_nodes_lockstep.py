@@ -29,8 +29,8 @@ sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
 from scenario_runs import assert_same_series, plain, run_scenario, write_scenario  # noqa: E402
 
 from ffr.batch_runner import load_timeseries, run_from_params  # noqa: E402
-from ffr_plant_node.bag_io import open_bag_reader  # noqa: E402
-from ffr_plant_node.processes import domain_id_for  # noqa: E402
+from ffr_bag.bag_io import open_bag_reader  # noqa: E402
+from ffr_ros.processes import domain_id_for  # noqa: E402
 
 DURATION_S = 5.0
 TICKS = 501

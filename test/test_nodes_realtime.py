@@ -17,8 +17,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
 from scenario_runs import run_scenario, write_scenario  # noqa: E402
 
-from ffr_plant_node.bag_io import open_bag_reader  # noqa: E402
-from ffr_plant_node.processes import domain_id_for  # noqa: E402
+from ffr_bag.bag_io import open_bag_reader  # noqa: E402
+from ffr_ros.processes import domain_id_for  # noqa: E402
 
 
 def test_realtime_run_is_paced_and_reports_latency(tmp_path):

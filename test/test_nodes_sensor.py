@@ -28,9 +28,9 @@ from scenario_runs import assert_same_series, run_scenario  # noqa: E402
 
 from ffr.batch_runner import load_timeseries, run_from_params  # noqa: E402
 from ffr.scenario_params import build_scenario, load_parameter_file  # noqa: E402
-from ffr_plant_node import contract  # noqa: E402
-from ffr_plant_node.bag_io import open_bag_reader  # noqa: E402
-from ffr_plant_node.processes import domain_id_for  # noqa: E402
+from ffr_bag.bag_io import open_bag_reader  # noqa: E402
+from ffr_ros import convert, stamps  # noqa: E402
+from ffr_ros.processes import domain_id_for  # noqa: E402
 
 DURATION_S = 3.0
 TICKS = 301
@@ -91,7 +91,7 @@ def test_ros_run_matches_batch_runner_with_a_noisy_sensor(runs):
 
 
 def _stamp(msg) -> int:
-    return contract.ns_from_stamp(msg.header.stamp)
+    return stamps.ns_from_stamp(msg.header.stamp)
 
 
 def test_imu_and_state_carry_the_measurement_and_true_state_the_truth(runs):
@@ -108,11 +108,11 @@ def test_imu_and_state_carry_the_measurement_and_true_state_the_truth(runs):
     # measurements: the plant measured each tick exactly once.
     sensor = build_scenario(load_parameter_file(runs['params'])).control.sensor
     assert not sensor.is_ideal
-    measured = [sensor.measure(contract.hub_state_from_msg(m)) for m in true]
-    imu_rates = np.array([contract.array3(m.angular_velocity) for m in imu])
-    imu_q = np.array([contract.array4(m.orientation) for m in imu])
-    state_hub = [contract.hub_state_from_msg(m) for m in state]
-    true_rates = np.array([contract.array3(m.omega_bn_b) for m in true])
+    measured = [sensor.measure(convert.hub_state_from_msg(m)) for m in true]
+    imu_rates = np.array([convert.array3(m.angular_velocity) for m in imu])
+    imu_q = np.array([convert.array4(m.orientation) for m in imu])
+    state_hub = [convert.hub_state_from_msg(m) for m in state]
+    true_rates = np.array([convert.array3(m.omega_bn_b) for m in true])
     np.testing.assert_allclose(imu_rates, [s.omega_BN_B for s in measured], rtol=0, atol=1e-12)
     np.testing.assert_allclose(imu_q, [s.q_BN for s in measured], rtol=0, atol=1e-12)
     for name in ('omega_BN_B', 'omega_dot_BN_B', 'theta_pseudo', 'q_BN'):

@@ -15,8 +15,8 @@ from pathlib import Path
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from ffr_plant_node.bag_io import BagReadError, bench_typestore, open_bag_reader, read_messages
-from ffr_plant_node.processes import ProcessGroup, domain_id_for, ros_environment
+from ffr_bag.bag_io import BagReadError, bench_typestore, open_bag_reader, read_messages
+from ffr_ros.processes import ProcessGroup, domain_id_for, ros_environment
 
 RECORDER = str(Path(sys.executable).parent / 'ffr_recorder')
 

@@ -24,8 +24,8 @@ import pytest
 import rclpy
 
 from ffr.controller_factory import build_guidance
-from ffr_plant_node import wire
-from ffr_plant_node.processes import domain_id_for
+from ffr_ros import wire
+from ffr_ros.processes import domain_id_for
 
 PERIOD_NS = 10_000_000
 SYNC = ['profile:=synchronisation', 'target_rates_deg_s:=[3.5, 3.5, 3.5]']
@@ -119,7 +119,7 @@ def test_preview_stops_when_the_control_rate_is_not_the_plants(ros):
 
 
 def test_bad_preview_parameters_are_refused_by_name(ros):
-    from ffr_plant_node.node_parameters import NodeParameterError
+    from ffr_ros.node_parameters import NodeParameterError
     GuidanceNode = _node_class('guidance_node', 'GuidanceNode')
     with pytest.raises(NodeParameterError, match=r'guidance_node\.control_rate_hz'):
         ros(GuidanceNode, [*SYNC, 'control_rate_hz:=300.0'])

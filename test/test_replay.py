@@ -17,7 +17,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
 from scenario_runs import REPLAY, run_scenario, script_environment, write_scenario  # noqa: E402
 
-from ffr_plant_node.processes import ProcessGroup, domain_id_for, ros_environment  # noqa: E402
+from ffr_ros.processes import ProcessGroup, domain_id_for, ros_environment  # noqa: E402
 
 BIN = Path(sys.executable).parent
 

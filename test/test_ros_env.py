@@ -19,8 +19,8 @@ import rclpy
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_typestore
 
-from ffr_plant_node.bag_io import bench_typestore, find_msg_file
-from ffr_plant_node.processes import ProcessGroup, domain_id_for, ros_environment
+from ffr_bag.bag_io import bench_typestore, find_msg_file
+from ffr_ros.processes import ProcessGroup, domain_id_for, ros_environment
 
 REPO = Path(__file__).resolve().parents[1]
 FFR_MSG_TYPES = ['PlantState', 'PanelState', 'PanelStates', 'Energy', 'Reference',

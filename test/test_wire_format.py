@@ -1,9 +1,9 @@
-"""The loop's hand-packed CDR bytes (ffr_plant_node.wire) against the middleware's own serializer.
+"""The loop's hand-packed CDR bytes (ffr_ros.wire) against the middleware's own serializer.
 
 The nodes publish `wire`'s bytes and read raw subscriptions with it, so any byte it gets wrong
 would reach every DDS peer. Each encoder's bytes must deserialize (rclpy, the middleware's
-C serializer) to exactly the message the object-building functions of `contract` make, and each
-decoder must read back exactly what rclpy serialized, in either byte order.
+C serializer) to exactly the message the object-building functions of `ffr_ros.convert` make,
+and each decoder must read back exactly what rclpy serialized, in either byte order.
 """
 from __future__ import annotations
 
@@ -16,10 +16,10 @@ from sensor_msgs.msg import Imu
 
 from ffr.guidance import Reference
 from ffr.plant_interface import HubState
+from ffr_bag.bag_io import bench_typestore
 from ffr_msgs.msg import ControllerStatus, Energy, PanelStates, PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
-from ffr_plant_node import contract, wire
-from ffr_plant_node.bag_io import bench_typestore
+from ffr_ros import convert, stamps, wire
 
 # Frame ids of every length mod 4 and 8 (the padding before the first float64 differs), and
 # an empty one; times on both sides of a whole second.
@@ -44,32 +44,32 @@ def random_reference(rng, phase: str) -> Reference:
 
 @pytest.mark.parametrize('frame', FRAMES)
 @pytest.mark.parametrize('t_ns', TIMES_NS)
-def test_encoders_give_the_messages_contract_builds(frame, t_ns, rng):
+def test_encoders_give_the_messages_convert_builds(frame, t_ns, rng):
     state = random_state(rng)
-    assert deserialize_message(wire.clock(t_ns), Clock) == Clock(clock=contract.stamp_from_ns(t_ns))
+    assert deserialize_message(wire.clock(t_ns), Clock) == Clock(clock=stamps.stamp_from_ns(t_ns))
     packed = wire.plant_state(state.q_BN, state.omega_BN_B, state.omega_dot_BN_B, state.theta_pseudo, 42, t_ns, frame)
-    assert deserialize_message(packed, PlantState) == contract.plant_state_msg(state, 42, t_ns, frame)
+    assert deserialize_message(packed, PlantState) == convert.plant_state_msg(state, 42, t_ns, frame)
     assert deserialize_message(wire.imu(state.q_BN, state.omega_BN_B, t_ns, frame), Imu) == \
-        contract.imu_msg(state, t_ns, frame)
+        convert.imu_msg(state, t_ns, frame)
     noisy = deserialize_message(wire.imu(state.q_BN, state.omega_BN_B, t_ns, frame, 3e-6, 2e-8), Imu)
-    assert noisy == contract.imu_msg(state, t_ns, frame, 3e-6, 2e-8)
+    assert noisy == convert.imu_msg(state, t_ns, frame, 3e-6, 2e-8)
     np.testing.assert_array_equal(np.reshape(noisy.orientation_covariance, (3, 3)), 3e-6 * np.eye(3))
     np.testing.assert_array_equal(np.reshape(noisy.angular_velocity_covariance, (3, 3)), 2e-8 * np.eye(3))
     assert noisy.linear_acceleration_covariance[0] == -1.0
     torque = rng.normal(size=3) * 100.0
     assert deserialize_message(wire.vector3_stamped(torque, t_ns, frame), Vector3Stamped) == \
-        contract.torque_msg(torque, t_ns, frame)
+        convert.torque_msg(torque, t_ns, frame)
     energy = dict(zip(('kinetic', 'elastic', 'external_work', 'total'), rng.normal(size=4).tolist()))
-    assert deserialize_message(wire.energy(energy, t_ns, frame), Energy) == contract.energy_msg(energy, t_ns, frame)
+    assert deserialize_message(wire.energy(energy, t_ns, frame), Energy) == convert.energy_msg(energy, t_ns, frame)
     for phase in ('', 'synchronisation', 'rate_damping'):
         ref = random_reference(rng, phase)
         packed = wire.reference(ref.omega_RN_R, ref.theta_R, ref.q_RN, ref.omega_dot_RN_R, phase, 7, t_ns, frame)
-        assert deserialize_message(packed, ReferenceMsg) == contract.reference_msg(ref, 7, t_ns, frame)
+        assert deserialize_message(packed, ReferenceMsg) == convert.reference_msg(ref, 7, t_ns, frame)
         saturated = rng.random(3) > 0.5
         errors = rng.normal(size=(3, 3))
         packed = wire.controller_status(phase, saturated, *errors, 9, t_ns, frame)
         assert deserialize_message(packed, ControllerStatus) == \
-            contract.status_msg(phase, saturated, *errors, 9, t_ns, frame)
+            convert.status_msg(phase, saturated, *errors, 9, t_ns, frame)
 
 
 @pytest.mark.parametrize('names', [(), ('panel',), ('chaser_panel', 'envisat_panel_x')])
@@ -79,29 +79,29 @@ def test_panel_states_with_any_number_of_panels(names, rng):
     velocities = {name: rng.normal(size=3) for name in names[1:]}
     packed = wire.panel_states(tips, positions, velocities, 5_000_000, 'base_link')
     assert deserialize_message(packed, PanelStates) == \
-        contract.panels_msg(tips, positions, velocities, 5_000_000, 'base_link')
+        convert.panels_msg(tips, positions, velocities, 5_000_000, 'base_link')
 
 
 @pytest.mark.parametrize('frame', FRAMES)
 def test_decoders_read_what_rclpy_serialized(frame, rng):
     state = random_state(rng)
-    decoded = wire.decode_plant_state(serialize_message(contract.plant_state_msg(state, 3, 1_500_000_000, frame)))
+    decoded = wire.decode_plant_state(serialize_message(convert.plant_state_msg(state, 3, 1_500_000_000, frame)))
     assert (decoded.stamp_ns, decoded.frame_id, decoded.tick) == (1_500_000_000, frame, 3)
     for got, expected in ((decoded.q_BN, state.q_BN), (decoded.omega_BN_B, state.omega_BN_B),
                           (decoded.omega_dot_BN_B, state.omega_dot_BN_B), (decoded.theta_pseudo, state.theta_pseudo)):
         np.testing.assert_array_equal(got, expected)
-    hub = contract.hub_state_of(decoded)
-    assert hub.t == contract.hub_state_from_msg(contract.plant_state_msg(state, 3, 1_500_000_000, frame)).t
+    hub = convert.hub_state_of(decoded)
+    assert hub.t == convert.hub_state_from_msg(convert.plant_state_msg(state, 3, 1_500_000_000, frame)).t
 
     ref = random_reference(rng, 'hold')
-    decoded_ref = wire.decode_reference(serialize_message(contract.reference_msg(ref, 4, 20_000_000, frame)))
+    decoded_ref = wire.decode_reference(serialize_message(convert.reference_msg(ref, 4, 20_000_000, frame)))
     assert (decoded_ref.stamp_ns, decoded_ref.frame_id, decoded_ref.phase, decoded_ref.tick) == \
         (20_000_000, frame, 'hold', 4)
     np.testing.assert_array_equal(decoded_ref.q_RN, ref.q_RN)
     np.testing.assert_array_equal(decoded_ref.omega_dot_RN_R, ref.omega_dot_RN_R)
 
     torque = rng.normal(size=3)
-    command = wire.decode_vector3_stamped(serialize_message(contract.torque_msg(torque, 10, frame)))
+    command = wire.decode_vector3_stamped(serialize_message(convert.torque_msg(torque, 10, frame)))
     assert (command.stamp_ns, command.frame_id) == (10, frame)
     np.testing.assert_array_equal(command.vector, torque)
 

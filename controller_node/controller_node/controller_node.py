@@ -23,8 +23,8 @@ from rclpy.node import Node
 from ffr.controller_factory import build_controller, build_saturation, control_period, refuse_sensor_keys
 from ffr_msgs.msg import ControllerStatus, PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
-from ffr_plant_node import contract, wire
-from ffr_plant_node.node_parameters import (
+from ffr_ros import convert, stamps, topics, wire
+from ffr_ros.node_parameters import (
     CONTROLLER_SPECS,
     QOS_DEPTH_SPEC,
     ParameterSpec,
@@ -35,16 +35,17 @@ from ffr_plant_node.node_parameters import (
     log_configuration,
     topic_spec,
 )
-from ffr_plant_node.responder_main import serve_until_signal
+from ffr_ros.qos import loop_qos
+from ffr_ros.responder_main import serve_until_signal
 
 NODE_NAME = 'controller_node'
 
 SPECS = CONTROLLER_SPECS + (
     QOS_DEPTH_SPEC,
-    topic_spec('state_topic', contract.STATE_TOPIC, 'the hub state it controls'),
-    topic_spec('reference_topic', contract.REFERENCE_TOPIC, 'the guidance reference'),
-    topic_spec('torque_topic', contract.TORQUE_TOPIC, 'the saturated torque it publishes'),
-    topic_spec('status_topic', contract.STATUS_TOPIC, 'its status'),
+    topic_spec('state_topic', topics.STATE_TOPIC, 'the hub state it controls'),
+    topic_spec('reference_topic', topics.REFERENCE_TOPIC, 'the guidance reference'),
+    topic_spec('torque_topic', topics.TORQUE_TOPIC, 'the saturated torque it publishes'),
+    topic_spec('status_topic', topics.STATUS_TOPIC, 'its status'),
     ParameterSpec('wait_for_subscribers', 'matched subscriptions of its torque + status publishers before it '
                   'answers (ticks complete earlier are held and answered then)', 'an integer >= 0', 0),
 )
@@ -69,7 +70,7 @@ class ControllerNode(Node):
         self.saturation = build_saturation(section)
         self.control_dt = control_period(section)
         self.controller.reset()
-        qos = contract.loop_qos(check_integer(NODE_NAME, values, 'qos_depth', 1))
+        qos = loop_qos(check_integer(NODE_NAME, values, 'qos_depth', 1))
         self.torque_pub = self.create_publisher(Vector3Stamped, check_topic(NODE_NAME, values, 'torque_topic'), qos)
         self.status_pub = self.create_publisher(ControllerStatus, check_topic(NODE_NAME, values, 'status_topic'), qos)
         # Raw bytes in and out, unpacked and packed by `wire` (see there why not message objects).
@@ -135,10 +136,10 @@ class ControllerNode(Node):
             self.get_logger().warning(f'tick {tick} after tick {self.last_tick}: controller reset')
             self.controller.reset()
         self.last_tick = tick
-        state = contract.hub_state_of(state_msg)  # measured by the plant's sensor model
-        ref = contract.reference_of(ref_msg)
+        state = convert.hub_state_of(state_msg)  # measured by the plant's sensor model
+        ref = convert.reference_of(ref_msg)
         t_ns = state_msg.stamp_ns
-        command = np.asarray(self.controller.compute(state, ref, t_ns / contract.NS_PER_S), dtype=float)
+        command = np.asarray(self.controller.compute(state, ref, t_ns / stamps.NS_PER_S), dtype=float)
         applied, mask = self.saturation.apply(command)
         self.controller.record_applied(applied)
         frame = state_msg.frame_id

@@ -1,1 +1,1 @@
-"""ROS 2 plant node of the flexible-spacecraft bench, with the bag recorder and bag reader."""
+"""ROS 2 plant node of the flexible-spacecraft bench."""

@@ -55,8 +55,9 @@ from ffr.controller_factory import ParameterError, build_sensor, control_period
 from ffr.satellite_models import inertia_warnings
 from ffr.scenario_params import FAULT_POLICIES, PLANT_KEYS, TIMING_MODES, build_plant, parse_plant_section
 from ffr_msgs.msg import Energy, PanelStates, PlantState
-from ffr_plant_node import contract, wire
-from ffr_plant_node.node_parameters import (
+from ffr_plant_node.torque_check import FUTURE, MALFORMED, STALE, TorqueVerdict, check_torque
+from ffr_ros import stamps, topics, wire
+from ffr_ros.node_parameters import (
     QOS_DEPTH_SPEC,
     SENSOR_SPECS,
     NodeParameterError,
@@ -68,8 +69,8 @@ from ffr_plant_node.node_parameters import (
     log_configuration,
     topic_spec,
 )
-from ffr_plant_node.node_process import StopFlag, run_node_process
-from ffr_plant_node.torque_check import FUTURE, MALFORMED, STALE, TorqueVerdict, check_torque
+from ffr_ros.node_process import SPIN_SLICE_S, StopFlag, run_node_process
+from ffr_ros.qos import ACK_TIMEOUT_S, loop_qos, wait_for_acks
 
 if TYPE_CHECKING:
     from ffr.plant_interface import HubState
@@ -110,15 +111,15 @@ SECTION_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec('bag_dir', 'folder of the bag (empty: next to the run output)', 'a path'),
     *SENSOR_SPECS,
     QOS_DEPTH_SPEC,
-    topic_spec('clock_topic', contract.CLOCK_TOPIC, 'the simulated clock (lock-step)'),
-    topic_spec('imu_topic', contract.IMU_TOPIC, 'the hub IMU, measured (sensor_msgs/Imu)'),
-    topic_spec('state_topic', contract.STATE_TOPIC, 'the measured hub state (ffr_msgs/PlantState)'),
-    topic_spec('true_state_topic', contract.TRUE_STATE_TOPIC,
+    topic_spec('clock_topic', topics.CLOCK_TOPIC, 'the simulated clock (lock-step)'),
+    topic_spec('imu_topic', topics.IMU_TOPIC, 'the hub IMU, measured (sensor_msgs/Imu)'),
+    topic_spec('state_topic', topics.STATE_TOPIC, 'the measured hub state (ffr_msgs/PlantState)'),
+    topic_spec('true_state_topic', topics.TRUE_STATE_TOPIC,
                'the true hub state (ffr_msgs/PlantState), published only when the sensor model is not ideal'),
-    topic_spec('panels_topic', contract.PANELS_TOPIC, 'the panel tip states'),
-    topic_spec('energy_topic', contract.ENERGY_TOPIC, 'the energy balance'),
-    topic_spec('applied_torque_topic', contract.APPLIED_TORQUE_TOPIC, 'the torque the plant applies'),
-    topic_spec('torque_topic', contract.TORQUE_TOPIC, 'the torque commands (geometry_msgs/Vector3Stamped)'),
+    topic_spec('panels_topic', topics.PANELS_TOPIC, 'the panel tip states'),
+    topic_spec('energy_topic', topics.ENERGY_TOPIC, 'the energy balance'),
+    topic_spec('applied_torque_topic', topics.APPLIED_TORQUE_TOPIC, 'the torque the plant applies'),
+    topic_spec('torque_topic', topics.TORQUE_TOPIC, 'the torque commands (geometry_msgs/Vector3Stamped)'),
 )
 
 # Keys the node takes from the command line only (run_scenario.sh sets them; a scenario file
@@ -135,15 +136,12 @@ COMMAND_LINE_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec('startup_timeout_s', 'wall time to wait for those before giving up, s', 'a number > 0', 30.0),
     ParameterSpec('max_command_age_s', 'real time: oldest command stamp still applied, s', 'a number > 0', 0.05),
     ParameterSpec('body_frame_id', 'frame id of the hub body frame B in every stamped message', 'a non-empty string',
-                  contract.BODY_FRAME_ID),
+                  topics.BODY_FRAME_ID),
 )
 
-SPIN_SLICE_S = 0.05
 # Ticks whose deadline was missed, listed in the run report (when they happened tells a stall of
 # the machine from a slow start or a periodic cause); the count goes on past this.
 MISSED_TICKS_KEPT = 1000
-# Longer than Fast DDS's reliable heartbeat period (3 s), after which lost samples are repaired.
-ACK_TIMEOUT_S = 5.0
 
 
 @dataclass
@@ -221,7 +219,7 @@ class PlantNode(Node):
         if not isinstance(self.wait_for_file, str):
             raise NodeParameterError(f'{NODE_NAME}.wait_for_file = {self.wait_for_file!r} is not allowed; allowed: a file path or empty')
         self.startup_timeout_s = check_number(NODE_NAME, values, 'startup_timeout_s', 0.0)
-        self.max_command_age_ns = contract.period_ns(check_number(NODE_NAME, values, 'max_command_age_s', 0.0))
+        self.max_command_age_ns = stamps.period_ns(check_number(NODE_NAME, values, 'max_command_age_s', 0.0))
         self.body_frame_id = values['body_frame_id']
         if not isinstance(self.body_frame_id, str) or not self.body_frame_id:
             raise NodeParameterError(f'{NODE_NAME}.body_frame_id = {self.body_frame_id!r} is not allowed; allowed: a non-empty string')
@@ -236,11 +234,11 @@ class PlantNode(Node):
         for warning in inertia_warnings(self.model_report):
             self.get_logger().warning(warning)
         self.warm_up()
-        self.t0_ns = contract.period_ns(float(self.plant.hub_state().t))
-        self.period_ns = contract.period_ns(self.control_dt)
-        self.step_ns = contract.period_ns(self.config.dt)
+        self.t0_ns = stamps.period_ns(float(self.plant.hub_state().t))
+        self.period_ns = stamps.period_ns(self.control_dt)
+        self.step_ns = stamps.period_ns(self.config.dt)
 
-        qos = contract.loop_qos(ros['qos_depth'])
+        qos = loop_qos(ros['qos_depth'])
         topic = {key: check_topic(NODE_NAME, values, key) for key in values if key.endswith('_topic')}
         self.clock_pub = self.create_publisher(Clock, topic['clock_topic'], qos)
         self.state_pub = self.create_publisher(PlantState, topic['state_topic'], qos)
@@ -330,7 +328,7 @@ class PlantNode(Node):
     def publish_records(self, records: tuple) -> None:
         """Publish energy and panel states captured by ``publish_loop_inputs`` (stamped t_k)."""
         t_ns, energy, tips, positions, velocities = records
-        self.energy_pub.publish(wire.energy(energy, t_ns, contract.INERTIAL_FRAME_ID))
+        self.energy_pub.publish(wire.energy(energy, t_ns, topics.INERTIAL_FRAME_ID))
         self.panels_pub.publish(wire.panel_states(tips, positions, velocities, t_ns, self.body_frame_id))
 
     def publish_applied(self, t_ns: int) -> None:
@@ -430,7 +428,7 @@ class PlantNode(Node):
                 if k == 0:
                     self.get_logger().info('tick 0 commanded: the loop is closed')
             unpublished_applied.append(t_ns)
-            self.report.sim_time_s = (t_ns - self.t0_ns) / contract.NS_PER_S
+            self.report.sim_time_s = (t_ns - self.t0_ns) / stamps.NS_PER_S
             if k < self.n_ticks:
                 self.plant.advance(self.applied, self.control_dt)
                 state = self.plant.hub_state()
@@ -458,7 +456,7 @@ class PlantNode(Node):
                     if len(self.report.missed_ticks) < MISSED_TICKS_KEPT:
                         self.report.missed_ticks.append(k - 1)
                 omega, records = self.publish_loop_inputs(k, self.tick_ns(k))
-                self.report.sim_time_s = (now_ns - self.t0_ns) / contract.NS_PER_S
+                self.report.sim_time_s = (now_ns - self.t0_ns) / stamps.NS_PER_S
                 if self.diverged(omega) or j == total_steps or self.steps_per_tick == 1:
                     self.publish_records(records)
                 if self.diverged(omega):
@@ -533,7 +531,7 @@ class PlantNode(Node):
         publishers = (self.clock_pub, self.state_pub, self.imu_pub, self.energy_pub, self.panels_pub, self.applied_pub)
         if self.true_state_pub is not None:
             publishers += (self.true_state_pub,)
-        if not contract.wait_for_acks(publishers, ACK_TIMEOUT_S):
+        if not wait_for_acks(publishers, ACK_TIMEOUT_S):
             self.get_logger().warning(f'not every sample acknowledged by every reader within {ACK_TIMEOUT_S:g} s')
 
     def write_report(self) -> dict[str, Any]:

@@ -30,8 +30,8 @@ from rclpy.node import Node
 from ffr.controller_factory import ParameterError, build_guidance, control_period
 from ffr_msgs.msg import PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
-from ffr_plant_node import contract, wire
-from ffr_plant_node.node_parameters import (
+from ffr_ros import convert, stamps, topics, wire
+from ffr_ros.node_parameters import (
     GUIDANCE_SPECS,
     QOS_DEPTH_SPEC,
     NodeParameterError,
@@ -43,14 +43,15 @@ from ffr_plant_node.node_parameters import (
     log_configuration,
     topic_spec,
 )
-from ffr_plant_node.responder_main import serve_until_signal
+from ffr_ros.qos import loop_qos
+from ffr_ros.responder_main import serve_until_signal
 
 NODE_NAME = 'guidance_node'
 
 SPECS = GUIDANCE_SPECS + (
     QOS_DEPTH_SPEC,
-    topic_spec('state_topic', contract.STATE_TOPIC, 'the hub state it observes'),
-    topic_spec('reference_topic', contract.REFERENCE_TOPIC, 'the reference it publishes'),
+    topic_spec('state_topic', topics.STATE_TOPIC, 'the hub state it observes'),
+    topic_spec('reference_topic', topics.REFERENCE_TOPIC, 'the reference it publishes'),
     ParameterSpec('wait_for_subscribers', 'matched subscriptions of its reference publisher before it answers '
                   '(states arriving earlier are held and answered then)', 'an integer >= 0', 0),
 )
@@ -79,7 +80,7 @@ class GuidanceNode(Node):
         section = library_section(values, COMMAND_LINE_SPECS)
         self.guidance = build_guidance(section)
         self.guidance.reset()
-        qos = contract.loop_qos(check_integer(NODE_NAME, values, 'qos_depth', 1))
+        qos = loop_qos(check_integer(NODE_NAME, values, 'qos_depth', 1))
         self.reference_pub = self.create_publisher(
             ReferenceMsg, check_topic(NODE_NAME, values, 'reference_topic'), qos)
         # Raw bytes in and out, unpacked and packed by `wire` (see there why not message objects).
@@ -93,7 +94,7 @@ class GuidanceNode(Node):
         if not isinstance(preview, bool):
             raise NodeParameterError(f'{NODE_NAME}.preview_next_tick = {preview!r} is not allowed; allowed: true, false')
         try:
-            self.period_ns = contract.period_ns(
+            self.period_ns = stamps.period_ns(
                 control_period({'control_rate_hz': values['control_rate_hz']}, section=NODE_NAME))
         except ParameterError as error:  # a node parameter of this node, as the others it refuses
             raise NodeParameterError(str(error)) from None
@@ -104,7 +105,7 @@ class GuidanceNode(Node):
         # Whatever the profile can compute ahead (the target's propagation: some 40 ms per 200 s
         # segment) is computed before tick 0, for the whole run when its length is known: in real
         # time a segment computed mid-run delays four ticks' answers past their deadlines.
-        until_s = (max(self.last_tick, 1) * self.period_ns) / contract.NS_PER_S
+        until_s = (max(self.last_tick, 1) * self.period_ns) / stamps.NS_PER_S
         started = time.perf_counter()
         self.guidance.prepare(until_s)
         self.get_logger().info(f'profile prepared up to t = {until_s:g} s in {time.perf_counter() - started:.3f} s')
@@ -137,7 +138,7 @@ class GuidanceNode(Node):
         except wire.WireFormatError as error:
             self.get_logger().error(f'plant state ignored: {error}', throttle_duration_sec=1.0)
             return
-        state = contract.hub_state_of(msg)
+        state = convert.hub_state_of(msg)
         self.guidance.observe(state)
         previewed, self.previewed = self.previewed, None
         if previewed != (msg.tick, msg.stamp_ns):
@@ -153,7 +154,7 @@ class GuidanceNode(Node):
             self._publish(*self.previewed, msg.frame_id)
 
     def _publish(self, tick: int, t_ns: int, frame_id: str) -> None:
-        ref = self.guidance.reference(t_ns / contract.NS_PER_S)
+        ref = self.guidance.reference(t_ns / stamps.NS_PER_S)
         self.reference_pub.publish(wire.reference(
             ref.omega_RN_R, ref.theta_R, ref.q_RN, ref.omega_dot_RN_R, str(ref.phase), tick, t_ns, frame_id))
         self.references += 1

@@ -43,8 +43,8 @@ from rclpy.subscription import Subscription
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys.base import Nodetype
 
-from ffr_plant_node.bag_io import MessageTypeError, bench_typestore, ensure_msgtype
-from ffr_plant_node.node_process import StopFlag, run_node_process
+from ffr_bag.bag_io import MessageTypeError, bench_typestore, ensure_msgtype
+from ffr_ros.node_process import StopFlag, run_node_process
 
 if TYPE_CHECKING:
     from rosbags.interfaces import Connection

@@ -31,7 +31,7 @@ _CDR_LE = b'\x00\x01\x00\x00'
 _PLAIN_CDR_IDS = {b'\x00\x00': '>', b'\x00\x01': '<'}
 _ENCAPSULATION_BYTES = 4
 
-# Imu.linear_acceleration_covariance[0] = -1: "not provided" (REP-145); see contract.imu_msg.
+# Imu.linear_acceleration_covariance[0] = -1: "not provided" (REP-145); see convert.imu_msg.
 _NO_LINEAR_ACCELERATION = (0.0, 0.0, 0.0, -1.0) + (0.0,) * 8
 
 
@@ -111,7 +111,7 @@ def _header_doubles_struct(frame_id: str, doubles: int, tail: str = '') -> struc
 
 def plant_state(q_BN: np.ndarray, omega_BN_B: np.ndarray, omega_dot_BN_B: np.ndarray,
                 theta_pseudo: np.ndarray, tick: int, t_ns: int, frame_id: str) -> bytes:
-    """ffr_msgs/PlantState (same fields as contract.plant_state_msg)."""
+    """ffr_msgs/PlantState (same fields as convert.plant_state_msg)."""
     return _header_doubles_struct(frame_id, 13, 'Q').pack(
         _CDR_LE, *_stamp_args(t_ns), *_string_args(frame_id),
         *_floats(omega_BN_B), *_floats(omega_dot_BN_B), *_floats(theta_pseudo), *_floats(q_BN), int(tick))
@@ -119,7 +119,7 @@ def plant_state(q_BN: np.ndarray, omega_BN_B: np.ndarray, omega_dot_BN_B: np.nda
 
 def imu(q_BN: np.ndarray, omega_BN_B: np.ndarray, t_ns: int, frame_id: str,
         angle_variance: float = 0.0, rate_variance: float = 0.0) -> bytes:
-    """sensor_msgs/Imu of the hub (same fields as contract.imu_msg)."""
+    """sensor_msgs/Imu of the hub (same fields as convert.imu_msg)."""
     return _header_doubles_struct(frame_id, 37).pack(
         _CDR_LE, *_stamp_args(t_ns), *_string_args(frame_id),
         *_floats(q_BN), *_diagonal3(angle_variance), *_floats(omega_BN_B), *_diagonal3(rate_variance),
@@ -151,7 +151,7 @@ def _reference_struct(frame_id: str, phase: str) -> struct.Struct:
 
 def reference(omega_RN_R: np.ndarray, theta_R: np.ndarray, q_RN: np.ndarray, omega_dot_RN_R: np.ndarray,
               phase: str, tick: int, t_ns: int, frame_id: str) -> bytes:
-    """ffr_msgs/Reference (same fields as contract.reference_msg)."""
+    """ffr_msgs/Reference (same fields as convert.reference_msg)."""
     phase = str(phase)
     return _reference_struct(frame_id, phase).pack(
         _CDR_LE, *_stamp_args(t_ns), *_string_args(frame_id), *_floats(omega_RN_R),
@@ -165,7 +165,7 @@ def _status_struct(frame_id: str, mode: str) -> struct.Struct:
 
 def controller_status(mode: str, saturated: Iterable[bool], rate_error: np.ndarray, angle_error: np.ndarray,
                       torque_unsaturated_B: np.ndarray, tick: int, t_ns: int, frame_id: str) -> bytes:
-    """ffr_msgs/ControllerStatus (same fields as contract.status_msg)."""
+    """ffr_msgs/ControllerStatus (same fields as convert.status_msg)."""
     mode = str(mode)
     return _status_struct(frame_id, mode).pack(
         _CDR_LE, *_stamp_args(t_ns), *_string_args(frame_id), *_string_args(mode), *(bool(s) for s in saturated),
@@ -182,7 +182,7 @@ def _panels_struct(frame_id: str, names: tuple[str, ...]) -> struct.Struct:
 
 def panel_states(deflections_B: Mapping[str, np.ndarray], positions_N: Mapping[str, np.ndarray],
                  velocities_N: Mapping[str, np.ndarray], t_ns: int, frame_id: str) -> bytes:
-    """ffr_msgs/PanelStates (same fields as contract.panels_msg)."""
+    """ffr_msgs/PanelStates (same fields as convert.panels_msg)."""
     names = tuple(str(name) for name in deflections_B)
     values: list = [_CDR_LE, *_stamp_args(t_ns), *_string_args(frame_id), len(names)]
     zero = (0.0, 0.0, 0.0)

@@ -1,8 +1,7 @@
-"""The bench's topic contract: topic names, QoS profiles, tick stamps and message conversions.
+"""Conversions between ``ffr`` objects and the loop's ROS messages, field by field.
 
-Every node of the graph (plant, guidance, controller, replay) takes its names, QoS and the
-translation between ``ffr`` objects and ROS messages from here, so the two ends of a topic
-cannot disagree.
+Every node takes the translation between ``ffr`` objects and ROS messages from here, so the two
+ends of a topic cannot disagree (the topic names are in ``topics``, the stamps in ``stamps``).
 
 The ``*_msg`` builders below are the readable definition of what each field of a message
 holds. In the loop the nodes publish the same messages as bytes packed by ``wire`` (much
@@ -13,120 +12,22 @@ is sent as garbage.
 """
 from __future__ import annotations
 
-import time
 from typing import TYPE_CHECKING
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Quaternion, Vector3, Vector3Stamped
-from rclpy.duration import Duration
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
 from ffr_msgs.msg import ControllerStatus, Energy, PanelState, PanelStates, PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
+from ffr_ros.stamps import NS_PER_S, seconds_from_stamp, stamp_from_ns
 
 if TYPE_CHECKING:
-    from collections.abc import Iterable, Mapping, Sequence
-
-    from rclpy.publisher import Publisher
+    from collections.abc import Mapping, Sequence
 
     from ffr.guidance import Reference
     from ffr.plant_interface import HubState
-    from ffr_plant_node.wire import DecodedPlantState, DecodedReference
-
-# Default topic names (relative: they resolve in the node's namespace and can be remapped
-# with `-r plant/imu:=/fc/imu`). plant/imu and plant/state carry the MEASURED hub state (the
-# plant applies the scenario's sensor model); plant/true_state carries the true one, and only
-# when the sensor model is not ideal (otherwise plant/state is the truth and nobody publishes it).
-CLOCK_TOPIC = '/clock'
-IMU_TOPIC = 'plant/imu'
-STATE_TOPIC = 'plant/state'
-TRUE_STATE_TOPIC = 'plant/true_state'
-PANELS_TOPIC = 'plant/panels'
-ENERGY_TOPIC = 'plant/energy'
-APPLIED_TORQUE_TOPIC = 'plant/applied_torque'
-REFERENCE_TOPIC = 'guidance/reference'
-TORQUE_TOPIC = 'controller/torque'
-STATUS_TOPIC = 'controller/status'
-
-# Topic -> message type, as the recorder and the bag name them.
-TOPIC_TYPES: dict[str, str] = {
-    CLOCK_TOPIC: 'rosgraph_msgs/msg/Clock',
-    IMU_TOPIC: 'sensor_msgs/msg/Imu',
-    STATE_TOPIC: 'ffr_msgs/msg/PlantState',
-    TRUE_STATE_TOPIC: 'ffr_msgs/msg/PlantState',
-    PANELS_TOPIC: 'ffr_msgs/msg/PanelStates',
-    ENERGY_TOPIC: 'ffr_msgs/msg/Energy',
-    APPLIED_TORQUE_TOPIC: 'geometry_msgs/msg/Vector3Stamped',
-    REFERENCE_TOPIC: 'ffr_msgs/msg/Reference',
-    TORQUE_TOPIC: 'geometry_msgs/msg/Vector3Stamped',
-    STATUS_TOPIC: 'ffr_msgs/msg/ControllerStatus',
-}
-
-# Frame ids: REP-103 body frame of the hub, and the inertial frame N.
-BODY_FRAME_ID = 'base_link'
-INERTIAL_FRAME_ID = 'inertial'
-
-# One QoS for every topic of the loop. Reliable: in lock-step a lost state or torque would
-# stall a tick until the fault timeout. Keep-last 1000: one second of 1 kHz traffic, so that a
-# slow reader (the recorder in a garbage-collection pause) does not lose samples that a
-# reliable keep-last writer would otherwise overwrite before they are acknowledged. Volatile:
-# a node that joins late wants the present, not history. Best-effort subscribers (a flight
-# computer using the sensor-data profile) are compatible with these reliable writers.
-LOOP_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=1000,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-
-
-
-def loop_qos(depth: int) -> QoSProfile:
-    """LOOP_QOS with the keep-last depth a node was given (its ``qos_depth`` parameter)."""
-    return QoSProfile(history=LOOP_QOS.history, depth=int(depth), reliability=LOOP_QOS.reliability,
-                      durability=LOOP_QOS.durability)
-
-
-# /clock: same reliable profile (rclpy's own /clock subscription is best effort, compatible).
-CLOCK_QOS = LOOP_QOS
-
-NS_PER_S = 1_000_000_000
-
-
-def wait_for_acks(publishers: Iterable[Publisher], timeout_s: float) -> bool:
-    """Wait until every reliable reader has acknowledged every sample of `publishers`.
-
-    A sample the middleware could not hand over at once (a reader's shared-memory queue full
-    while its process was busy) is repaired on the next heartbeat, seconds later; a node that
-    exits before then loses it for that reader. So every node calls this before it exits.
-    Returns False when `timeout_s` passed first.
-    """
-    deadline = time.monotonic() + timeout_s
-    acked = True
-    for publisher in publishers:
-        remaining = max(0.0, deadline - time.monotonic())
-        acked = publisher.wait_for_all_acked(Duration(nanoseconds=int(remaining * NS_PER_S))) and acked
-    return acked
-
-
-def period_ns(period_s: float) -> int:
-    """A period in whole nanoseconds (ticks are stamped in integer ns so that they match exactly)."""
-    return int(round(period_s * NS_PER_S))
-
-
-def stamp_from_ns(t_ns: int) -> Time:
-    """builtin_interfaces/Time of an integer time in ns (>= 0)."""
-    sec, nanosec = divmod(int(t_ns), NS_PER_S)
-    return Time(sec=int(sec), nanosec=int(nanosec))
-
-
-def ns_from_stamp(stamp: Time) -> int:
-    """Integer ns of a builtin_interfaces/Time."""
-    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
-
-
-def seconds_from_stamp(stamp: Time) -> float:
-    """Time of a stamp in s (float)."""
-    return ns_from_stamp(stamp) / NS_PER_S
+    from ffr_ros.wire import DecodedPlantState, DecodedReference
 
 
 def vector3(values: Sequence[float] | np.ndarray) -> Vector3:

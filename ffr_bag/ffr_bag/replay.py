@@ -34,11 +34,14 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from ffr_plant_node import contract
-from ffr_plant_node.bag_io import BagReadError, open_bag_reader
-from ffr_plant_node.recorder import _import_message_class
+from ffr_bag.bag_io import BagReadError, open_bag_reader
+from ffr_bag.recorder import _import_message_class
+from ffr_ros.convert import array3
+from ffr_ros.qos import LOOP_QOS
+from ffr_ros.stamps import NS_PER_S, ns_from_stamp
+from ffr_ros.topics import STATUS_TOPIC, TORQUE_TOPIC
 
-CONTROLLER_OUTPUTS = ('/' + contract.TORQUE_TOPIC, '/' + contract.STATUS_TOPIC)
+CONTROLLER_OUTPUTS = ('/' + TORQUE_TOPIC, '/' + STATUS_TOPIC)
 
 
 class ReplayError(RuntimeError):
@@ -55,16 +58,16 @@ class ReplayNode(Node):
     def __init__(self, topics: dict[str, str], compare: str | None, compare_type: str | None) -> None:
         super().__init__('ffr_replay')
         self.publishers_by_topic = {
-            topic: self.create_publisher(_import_message_class(msgtype), topic, contract.LOOP_QOS)
+            topic: self.create_publisher(_import_message_class(msgtype), topic, LOOP_QOS)
             for topic, msgtype in topics.items()}
         self.live: dict[int, np.ndarray] = {}
         self.compare_sub = None
         if compare is not None and compare_type is not None:
             self.compare_sub = self.create_subscription(
-                _import_message_class(compare_type), compare, self._on_live, contract.LOOP_QOS)
+                _import_message_class(compare_type), compare, self._on_live, LOOP_QOS)
 
     def _on_live(self, msg: Any) -> None:
-        self.live[contract.ns_from_stamp(msg.header.stamp)] = contract.array3(msg.vector)
+        self.live[ns_from_stamp(msg.header.stamp)] = array3(msg.vector)
 
     def matched(self) -> tuple[int, int]:
         """(matched readers over all replay publishers, publishers of the compared topic)."""
@@ -124,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
             if compare is not None:
                 wanted = [t for t in wanted if t != compare and t not in CONTROLLER_OUTPUTS]
             messages = [(m.timestamp_ns, m.topic, m.raw) for m in reader.messages(wanted)]
-            recorded = ({contract.ns_from_stamp(m.message.header.stamp): contract.array3(m.message.vector)
+            recorded = ({ns_from_stamp(m.message.header.stamp): array3(m.message.vector)
                          for m in reader.messages([compare])} if compare is not None else {})
     except (BagReadError, ReplayError) as error:
         print(f'ffr_replay: {error}', file=sys.stderr)
@@ -160,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
             if stop:
                 break
             if args.rate > 0.0:
-                due = start_wall + (timestamp_ns - first_ns) / contract.NS_PER_S / args.rate
+                due = start_wall + (timestamp_ns - first_ns) / NS_PER_S / args.rate
                 while not stop and (remaining := due - time.monotonic()) > 0.0:
                     executor.spin_once(timeout_sec=remaining)
             node.publishers_by_topic[topic].publish(raw)

@@ -9,12 +9,16 @@ import rclpy
 from rclpy.experimental import EventsExecutor
 from rclpy.signals import SignalHandlerOptions
 
-from ffr_plant_node.process_tuning import freeze_startup_objects
+from ffr_ros.process_tuning import freeze_startup_objects
 
 if TYPE_CHECKING:
     from types import FrameType
 
     from rclpy.node import Node
+
+# Longest single ``spin_once`` of a node's loop while it waits, s: a stop signal (and, in the
+# plant, the end of a wait for a command) is noticed at most this late.
+SPIN_SLICE_S = 0.05
 
 
 class StopFlag:

@@ -1,8 +1,8 @@
 """What the run scripts need around the nodes: check a scenario file, and turn a bag into results.
 
-``python -m ffr_plant_node.run_support check PARAMS.yaml`` checks the whole file with the batch
+``python -m ffr_bag.run_support check PARAMS.yaml`` checks the whole file with the batch
 runner's own code (``ffr.scenario_params.build_scenario``) and prints the values the script
-needs as shell assignments. ``python -m ffr_plant_node.run_support summarise --bag BAG --params
+needs as shell assignments. ``python -m ffr_bag.run_support summarise --bag BAG --params
 PARAMS.yaml --out DIR [--report plant_report.json]`` reads a run's bag back into an
 ``ffr.closed_loop.TimeSeries`` and writes timeseries.npz, summary.json and the plots with
 ``ffr.batch_runner.write_outputs``, so a ROS run and a batch run are summarised by the same code.
@@ -25,8 +25,17 @@ from ffr.closed_loop import TimeSeries, summarise
 from ffr.controller_factory import ParameterError
 from ffr.satellite_models import inertia_warnings
 from ffr.scenario_params import Scenario, build_scenario, load_parameter_file
-from ffr_plant_node import contract
-from ffr_plant_node.bag_io import BagReadError, open_bag_reader
+from ffr_bag.bag_io import BagReadError, open_bag_reader
+from ffr_ros import convert, stamps
+from ffr_ros.topics import (
+    APPLIED_TORQUE_TOPIC,
+    ENERGY_TOPIC,
+    PANELS_TOPIC,
+    REFERENCE_TOPIC,
+    STATE_TOPIC,
+    STATUS_TOPIC,
+    TRUE_STATE_TOPIC,
+)
 
 
 class RunRecordError(RuntimeError):
@@ -85,13 +94,13 @@ def _by_tick(messages: list[Any], period_ns: int, t0_ns: int) -> dict[int, Any]:
     for msg in messages:
         tick = getattr(msg, 'tick', None)
         if tick is None:
-            tick = (contract.ns_from_stamp(msg.header.stamp) - t0_ns) // period_ns
+            tick = (stamps.ns_from_stamp(msg.header.stamp) - t0_ns) // period_ns
         out[int(tick)] = msg
     return out
 
 
 def _stamp_ns(msg: Any) -> int:
-    return int(msg.header.stamp.sec) * contract.NS_PER_S + int(msg.header.stamp.nanosec)
+    return int(msg.header.stamp.sec) * stamps.NS_PER_S + int(msg.header.stamp.nanosec)
 
 
 def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str, Any]]:
@@ -110,10 +119,10 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
     Raises:
         RunRecordError: the bag has no plant states, or a tick lacks its reference.
     """
-    topics = {'state': '/' + contract.STATE_TOPIC, 'true_state': '/' + contract.TRUE_STATE_TOPIC,
-              'reference': '/' + contract.REFERENCE_TOPIC,
-              'status': '/' + contract.STATUS_TOPIC, 'applied': '/' + contract.APPLIED_TORQUE_TOPIC,
-              'energy': '/' + contract.ENERGY_TOPIC, 'panels': '/' + contract.PANELS_TOPIC}
+    topics = {'state': '/' + STATE_TOPIC, 'true_state': '/' + TRUE_STATE_TOPIC,
+              'reference': '/' + REFERENCE_TOPIC,
+              'status': '/' + STATUS_TOPIC, 'applied': '/' + APPLIED_TORQUE_TOPIC,
+              'energy': '/' + ENERGY_TOPIC, 'panels': '/' + PANELS_TOPIC}
     collected: dict[str, list[Any]] = {key: [] for key in topics}
     with open_bag_reader(bag) as reader:
         present = {key: topic for key, topic in topics.items() if topic in reader.topics}
@@ -123,7 +132,7 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
     truth = 'true_state' if collected['true_state'] else 'state'
     if not collected[truth]:
         raise RunRecordError(f'bag {str(bag)!r} holds no {topics["state"]} messages')
-    period_ns = contract.period_ns(control_dt)
+    period_ns = stamps.period_ns(control_dt)
     states = {int(m.tick): m for m in collected[truth]}
     measured_ticks = {int(m.tick) for m in collected['state']}
     ticks = sorted(states)
@@ -142,15 +151,15 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
     for row, k in enumerate(ticks):
         end_ns = t0_ns + (k + 1) * period_ns
         while j < len(applied_msgs) and _stamp_ns(applied_msgs[j]) < end_ns:
-            current = contract.array3(applied_msgs[j].vector)
+            current = convert.array3(applied_msgs[j].vector)
             j += 1
         applied[row] = current
 
     n = len(ticks)
-    hub = [contract.hub_state_from_msg(states[k]) for k in ticks]
-    ref = [contract.reference_from_msg(refs[k]) for k in ticks]
+    hub = [convert.hub_state_from_msg(states[k]) for k in ticks]
+    ref = [convert.reference_from_msg(refs[k]) for k in ticks]
     if status:
-        command = np.array([contract.array3(status[k].torque_unsaturated_b) if k in status else applied[i]
+        command = np.array([convert.array3(status[k].torque_unsaturated_b) if k in status else applied[i]
                             for i, k in enumerate(ticks)])
         saturated = np.array([list(status[k].saturated) if k in status else [False] * 3 for k in ticks], dtype=bool)
         mode = np.array([str(status[k].mode) if k in status else '' for k in ticks], dtype=str)
@@ -165,9 +174,9 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
     tips: dict[str, np.ndarray] = {}
     for row, k in enumerate(ticks):
         for panel in (panels[k].panels if k in panels else []):
-            tips.setdefault(panel.name, np.full((n, 3), np.nan))[row] = contract.array3(panel.tip_deflection_b)
+            tips.setdefault(panel.name, np.full((n, 3), np.nan))[row] = convert.array3(panel.tip_deflection_b)
     series = TimeSeries(
-        t=np.array([_stamp_ns(states[k]) / contract.NS_PER_S for k in ticks]),
+        t=np.array([_stamp_ns(states[k]) / stamps.NS_PER_S for k in ticks]),
         omega=np.array([s.omega_BN_B for s in hub]).reshape(n, 3),
         theta=np.array([s.theta_pseudo for s in hub]).reshape(n, 3),
         q=np.array([s.q_BN for s in hub]).reshape(n, 4),
@@ -241,7 +250,7 @@ def summarise_run(bag: Path, params_path: Path, out_dir: Path, report_path: Path
 
 def main(argv: list[str] | None = None) -> int:
     """Command line of the run scripts (see the module docstring)."""
-    parser = argparse.ArgumentParser(prog='python -m ffr_plant_node.run_support')
+    parser = argparse.ArgumentParser(prog='python -m ffr_bag.run_support')
     sub = parser.add_subparsers(dest='command', required=True)
     p_check = sub.add_parser('check', help='check a scenario file; print shell assignments')
     p_check.add_argument('params', type=Path)

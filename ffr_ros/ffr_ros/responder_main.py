@@ -8,10 +8,9 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
 from ffr.controller_factory import ParameterError
-from ffr_plant_node import contract
-from ffr_plant_node.node_parameters import NodeParameterError
-from ffr_plant_node.node_process import StopFlag, run_node_process
-from ffr_plant_node.plant_node import ACK_TIMEOUT_S, SPIN_SLICE_S
+from ffr_ros.node_parameters import NodeParameterError
+from ffr_ros.node_process import SPIN_SLICE_S, StopFlag, run_node_process
+from ffr_ros.qos import ACK_TIMEOUT_S, wait_for_acks
 
 
 def serve_until_signal(make_node: Callable[[], Node], node_name: str, args: list[str] | None,
@@ -25,7 +24,7 @@ def serve_until_signal(make_node: Callable[[], Node], node_name: str, args: list
         while stop.signal_name is None and rclpy.ok():
             executor.spin_once(timeout_sec=SPIN_SLICE_S)
             node.flush()
-        contract.wait_for_acks(tuple(publishers(node)), ACK_TIMEOUT_S)
+        wait_for_acks(tuple(publishers(node)), ACK_TIMEOUT_S)
         node.get_logger().info(f'stopping on {stop.signal_name}: {summary(node)}')
         return 0
 

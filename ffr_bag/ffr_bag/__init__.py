@@ -1,0 +1,1 @@
+"""Bags of the flexible-spacecraft bench: the recorder, bag reading, replay, and bag -> run results."""
