@@ -50,7 +50,16 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$PARAMS" ] || usage
 [ -f "$PARAMS" ] || { echo "run_scenario.sh: parameter file $PARAMS not found" >&2; exit 2; }
-case "$MODE" in ''|lockstep|realtime) ;; *) echo "run_scenario.sh: --mode $MODE; allowed: lockstep, realtime" >&2; exit 2 ;; esac
+# Option values are checked with the scenario keys' own rules (src/ffr/schema, docs/parameters.md).
+check_value() {  # option key value
+  local msg
+  msg="$(env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE "$PY" -m ffr.schema check-value "$2" "$3" 2>&1)" || {
+    echo "run_scenario.sh: $1: $msg" >&2; exit 2; }
+}
+[ -x "$PY" ] || { echo "run_scenario.sh: $PY missing; run make venv" >&2; exit 2; }
+[ -z "$MODE" ] || check_value --mode ffr_plant_node.mode "$MODE"
+[ -z "$DURATION" ] || check_value --duration ffr_plant_node.duration_s "$DURATION"
+check_value --startup-timeout ffr_plant_node.startup_timeout_s "$STARTUP_TIMEOUT"
 LOOP_PREFIX=()
 if [ -n "$RT_PRIORITY" ]; then
   case "$RT_PRIORITY" in *[!0-9]*) RT_OK=0 ;; *) RT_OK=$([ "$RT_PRIORITY" -ge 1 ] && [ "$RT_PRIORITY" -le 99 ] && echo 1 || echo 0) ;; esac

@@ -195,3 +195,30 @@ def test_satellite_template_refuses_decimal_element_counts(tmp_path):
         load_model(path)
     path.write_text("template: satellite\nmodel: chaser\npanel_elements: 3\nyoung_modulus: 7.0e10\n")
     assert load_model(path).info["hub_node"] == 0
+
+
+def _run_support(*args: str) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k != "_ROS_WHEELS_BOOTSTRAP_COMPLETE"}
+    return subprocess.run([str(PY), "-m", "ffr_bag.run_support", *args], capture_output=True, text=True,
+                          timeout=120, env=env, cwd="/")
+
+
+def test_unwritable_bag_dir_is_refused_by_the_run_check(tmp_path):
+    """An unwritable bag_dir passed the check and the run failed 30 s later in the recorder."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    path = _scenario(tmp_path, f"bag_dir: {blocker}/bags")
+    out = _run_support("check", str(path))
+    assert out.returncode == 2
+    assert f"ffr_plant_node.bag_dir = '{blocker}/bags' is not allowed; allowed: a folder this user can create" in out.stderr
+    good = _scenario(tmp_path, f"bag_dir: {tmp_path}/bags")
+    assert _run_support("check", str(good)).returncode == 0
+
+
+def test_run_overrides_keep_numbers_numbers(tmp_path):
+    """run_scenario.sh --duration rewrote the file with PyYAML, which quoted `1e-3` as a string."""
+    path = _scenario(tmp_path, "dt: 1e-3\nduration_s: 2.0")
+    copy = tmp_path / "run.yaml"
+    assert _run_support("prepare", str(path), str(copy), "--duration", "3").returncode == 0
+    scenario = _build(copy)
+    assert scenario.plant_config.dt == 1e-3 and scenario.plant_config.duration_s == 3.0

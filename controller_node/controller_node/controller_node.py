@@ -21,18 +21,17 @@ from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
 
 from ffr.scenario.factory import build_controller, build_saturation, control_period, refuse_sensor_keys
+from ffr.schema.scenario import CONTROLLER_SECTION
 from ffr_msgs.msg import ControllerStatus, PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
 from ffr_ros import convert, stamps, topics, wire
 from ffr_ros.node_parameters import (
-    CONTROLLER_SPECS,
-    QOS_DEPTH_SPEC,
-    ParameterSpec,
-    check_integer,
+    check,
     check_topic,
     declare,
     library_section,
     log_configuration,
+    section_specs,
     topic_spec,
 )
 from ffr_ros.qos import loop_qos
@@ -40,14 +39,12 @@ from ffr_ros.responder_main import serve_until_signal
 
 NODE_NAME = 'controller_node'
 
-SPECS = CONTROLLER_SPECS + (
-    QOS_DEPTH_SPEC,
+# The file keys and the node-only keys come from the schema, ffr.schema.scenario.CONTROLLER_SECTION.
+SPECS = section_specs(CONTROLLER_SECTION, node_only=None) + (
     topic_spec('state_topic', topics.STATE_TOPIC, 'the hub state it controls'),
     topic_spec('reference_topic', topics.REFERENCE_TOPIC, 'the guidance reference'),
     topic_spec('torque_topic', topics.TORQUE_TOPIC, 'the saturated torque it publishes'),
     topic_spec('status_topic', topics.STATUS_TOPIC, 'its status'),
-    ParameterSpec('wait_for_subscribers', 'matched subscriptions of its torque + status publishers before it '
-                  'answers (ticks complete earlier are held and answered then)', 'an integer >= 0', 0),
 )
 
 # Ticks kept waiting for their partner message; older ones are dropped (a reference whose state
@@ -70,7 +67,7 @@ class ControllerNode(Node):
         self.saturation = build_saturation(section)
         self.control_dt = control_period(section)
         self.controller.reset()
-        qos = loop_qos(check_integer(NODE_NAME, values, 'qos_depth', 1))
+        qos = loop_qos(check(NODE_NAME, values, CONTROLLER_SECTION['qos_depth']))
         self.torque_pub = self.create_publisher(Vector3Stamped, check_topic(NODE_NAME, values, 'torque_topic'), qos)
         self.status_pub = self.create_publisher(ControllerStatus, check_topic(NODE_NAME, values, 'status_topic'), qos)
         # Raw bytes in and out, unpacked and packed by `wire` (see there why not message objects).
@@ -82,7 +79,7 @@ class ControllerNode(Node):
         self.references: dict[int, wire.DecodedReference] = {}
         self.last_tick = -1
         self.commands = 0
-        self.wait_for_subscribers = check_integer(NODE_NAME, values, 'wait_for_subscribers', 0)
+        self.wait_for_subscribers = check(NODE_NAME, values, CONTROLLER_SECTION['wait_for_subscribers'])
         self.ready = False
         self.complete: list[tuple[wire.DecodedPlantState, wire.DecodedReference]] = []
         self.get_logger().info(

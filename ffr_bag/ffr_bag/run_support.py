@@ -14,6 +14,7 @@ import json
 import math
 import shlex
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -22,9 +23,11 @@ import numpy as np
 from ffr.geometry.attitude import attitude_error_vector
 from ffr.loop.batch import RunResult, scenario_keys, switch_time, write_outputs
 from ffr.loop.closed_loop import TimeSeries, summarise
-from ffr.scenario.factory import ParameterError
+from ffr.errors import ParameterError, ScenarioError
 from ffr.models.satellites import inertia_warnings
 from ffr.scenario.parameters import Scenario, build_scenario, load_parameter_file
+from ffr.schema.scenario import PLANT_SECTION
+from ffr.schema.yaml_files import parse_yaml_text, read_text_file
 from ffr_bag.bag_io import BagReadError, open_bag_reader
 from ffr_ros import convert, stamps
 from ffr_ros.topics import (
@@ -42,10 +45,31 @@ class RunRecordError(RuntimeError):
     """A bag does not hold what a run summary needs (no plant states, ticks missing)."""
 
 
+def check_writable_folder(folder: str, what: str) -> None:
+    """Refuse `folder` unless it exists or can be made, and a file can be written in it.
+
+    Tried for real (a temporary file is made and removed): permission bits do not tell root
+    about read-only or virtual file systems.
+
+    Raises:
+        ParameterError: naming `what`, the folder and why it cannot be written.
+    """
+    path = Path(folder).expanduser()
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix='.ffr-write-check-'):
+            pass
+    except OSError as error:
+        raise ParameterError(f'{what} = {folder!r} is not allowed; allowed: a folder this user can create and '
+                             f'write ({error.strerror or error})') from None
+
+
 def check(params_path: Path) -> dict[str, Any]:
     """Check every section of a scenario file; return what the run script needs."""
     scenario = build_scenario(load_parameter_file(params_path))
     config = scenario.plant_config
+    if config.ros['record_bag'] and config.ros['bag_dir']:
+        check_writable_folder(config.ros['bag_dir'], 'ffr_plant_node.bag_dir')
     return {
         'FFR_DOMAIN_ID': config.ros['domain_id'],
         'FFR_DURATION_S': repr(config.duration_s),
@@ -70,11 +94,12 @@ def prepare(params_path: Path, out_path: Path, duration_s: float | None, mode: s
     import yaml
 
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    text = params_path.read_text()
+    text = read_text_file(params_path, ScenarioError, 'parameter file')
     if duration_s is None and mode is None:
         out_path.write_text(text)
         return
-    content = yaml.safe_load(text)
+    # read as ROS reads it (1e-3 is a float), so the copy written back keeps numbers numbers
+    content = parse_yaml_text(text, f'parameter file {str(params_path)!r}', ScenarioError)
     if not isinstance(content, dict):
         raise ParameterError(f'parameter file content = {content!r} is not allowed; allowed: a mapping of node names')
     section = content.setdefault('ffr_plant_node', {}).setdefault('ros__parameters', {})
@@ -258,7 +283,7 @@ def main(argv: list[str] | None = None) -> int:
     p_prep.add_argument('params', type=Path)
     p_prep.add_argument('out', type=Path)
     p_prep.add_argument('--duration', type=float)
-    p_prep.add_argument('--mode', choices=('lockstep', 'realtime'))
+    p_prep.add_argument('--mode', choices=PLANT_SECTION['mode'].choices)
     p_sum = sub.add_parser('summarise', help='bag -> timeseries.npz, summary.json, plots')
     p_sum.add_argument('--bag', type=Path, required=True)
     p_sum.add_argument('--params', type=Path, required=True)

@@ -53,20 +53,18 @@ from sensor_msgs.msg import Imu
 
 from ffr.scenario.factory import ParameterError, build_sensor, control_period
 from ffr.models.satellites import inertia_warnings
-from ffr.scenario.parameters import FAULT_POLICIES, PLANT_KEYS, TIMING_MODES, build_plant, parse_plant_section
+from ffr.scenario.parameters import PLANT_KEYS, build_plant, parse_plant_section
+from ffr.schema.scenario import PLANT_SECTION
 from ffr_msgs.msg import Energy, PanelStates, PlantState
 from ffr_plant_node.torque_check import FUTURE, MALFORMED, STALE, TorqueVerdict, check_torque
 from ffr_ros import stamps, topics, wire
 from ffr_ros.node_parameters import (
-    QOS_DEPTH_SPEC,
-    SENSOR_SPECS,
     NodeParameterError,
-    ParameterSpec,
-    check_integer,
-    check_number,
+    check,
     check_topic,
     declare,
     log_configuration,
+    section_specs,
     topic_spec,
 )
 from ffr_ros.node_process import SPIN_SLICE_S, StopFlag, run_node_process
@@ -79,38 +77,9 @@ NODE_NAME = 'ffr_plant_node'
 TIMEOUT_FAULT = 'timeout'
 
 # The section keys of ffr.scenario.parameters, described for the parameter descriptors.
-SECTION_SPECS: tuple[ParameterSpec, ...] = (
-    ParameterSpec('model', 'spacecraft model', 'chaser (Eq. 18), stack (Eq. 20)'),
-    ParameterSpec('plant', 'plant kind', 'flexible (multibody with panels), rigid (one body, same total inertia)'),
-    ParameterSpec('hub_model', 'hub inertia model', 'rigid, lumped (Eqs. 21-23)'),
-    ParameterSpec('inertia', 'beam mass matrix', 'consistent, lumped'),
-    ParameterSpec('panel_elements', 'beam elements of the chaser panel', 'an integer in [1, 50]; 1, 3, 5 without young_modulus'),
-    ParameterSpec('envisat_elements', "beam elements of Envisat's panel (stack only)", 'an integer in [1, 50]'),
-    ParameterSpec('young_modulus', "panel Young's modulus, Pa", 'a number > 0'),
-    ParameterSpec('chaser_panel_mass_kg', 'chaser panel mass, kg', 'a number > 0'),
-    ParameterSpec('envisat_panel_mass_kg', 'Envisat panel mass, kg (stack only)', 'a number > 0'),
-    ParameterSpec('panel_modes', 'structural modes kept per panel (0: full beam model)', 'an integer in [0, 20]'),
-    ParameterSpec('initial_rates_deg_s', 'initial hub body rates, deg/s', '3 finite numbers'),
-    ParameterSpec('dt', 'plant integration step, s', 'a number in (0, 0.1]'),
-    ParameterSpec('rho_inf', 'generalised-alpha spectral radius at infinity', 'a number in [0, 1]'),
-    ParameterSpec('newton_tol', 'Newton tolerance of the integrator', 'a number in (0, 1e-3]'),
-    ParameterSpec('newton_max_iter', 'Newton iterations per step at most', 'an integer >= 1'),
-    ParameterSpec('jacobian_every', 'steps between iteration-matrix updates', 'an integer >= 1'),
-    ParameterSpec('duration_s', 'run length of simulated time, s', 'a number > 0, whole control periods'),
-    ParameterSpec('control_rate_hz', 'control rate, Hz (must equal controller_node.control_rate_hz)', 'a number > 0'),
-    ParameterSpec('torque_safety_limit_nm', "plant's per-axis clip of any received torque, N m", 'a number > 0'),
-    ParameterSpec('divergence_rate_limit_deg_s', 'hub rate on any axis that ends the run as diverged, deg/s', 'a number > 0'),
-    ParameterSpec('settle_rate_tol_deg_s', 'settling criterion: rate tolerance, deg/s', 'a number > 0'),
-    ParameterSpec('settle_angle_tol_deg', 'settling criterion: angle tolerance, deg', 'a number > 0'),
-    ParameterSpec('settle_hold_s', 'settling criterion: hold time, s', 'a number > 0'),
-    ParameterSpec('mode', 'timing mode', ', '.join(TIMING_MODES), 'lockstep'),
-    ParameterSpec('lockstep_timeout_s', 'wall time to wait for the torque of a tick before a fault, s', 'a number > 0'),
-    ParameterSpec('fault_policy', 'what the plant applies when a tick has no valid torque', ', '.join(FAULT_POLICIES)),
-    ParameterSpec('domain_id', 'ROS_DOMAIN_ID the run scripts use (read by scripts, not by the node)', 'an integer in [0, 232]'),
-    ParameterSpec('record_bag', 'whether run_scenario.sh records a bag', 'true, false'),
-    ParameterSpec('bag_dir', 'folder of the bag (empty: next to the run output)', 'a path'),
-    *SENSOR_SPECS,
-    QOS_DEPTH_SPEC,
+# The file keys come from the schema (ffr.schema.scenario.PLANT_SECTION), so do the node-only
+# keys that run_scenario.sh sets on the command line (COMMAND_LINE_SPECS).
+SECTION_SPECS = section_specs(PLANT_SECTION) + (
     topic_spec('clock_topic', topics.CLOCK_TOPIC, 'the simulated clock (lock-step)'),
     topic_spec('imu_topic', topics.IMU_TOPIC, 'the hub IMU, measured (sensor_msgs/Imu)'),
     topic_spec('state_topic', topics.STATE_TOPIC, 'the measured hub state (ffr_msgs/PlantState)'),
@@ -122,22 +91,7 @@ SECTION_SPECS: tuple[ParameterSpec, ...] = (
     topic_spec('torque_topic', topics.TORQUE_TOPIC, 'the torque commands (geometry_msgs/Vector3Stamped)'),
 )
 
-# Keys the node takes from the command line only (run_scenario.sh sets them; a scenario file
-# does not carry them, the batch runner has no use for them).
-COMMAND_LINE_SPECS: tuple[ParameterSpec, ...] = (
-    ParameterSpec('report_path', 'JSON file for the run report (faults, deadline misses, latency); empty: none',
-                  'a file path or empty', ''),
-    ParameterSpec('wait_for_subscribers', 'matched subscriptions of plant/state + plant/imu to wait for before tick 0',
-                  'an integer >= 0', 1),
-    ParameterSpec('wait_for_torque_publishers', 'publishers of controller/torque to wait for before tick 0',
-                  'an integer >= 0', 1),
-    ParameterSpec('wait_for_file', 'a file that must exist before tick 0 (the recorder writes one when it '
-                  'has matched every publisher it records); empty: none', 'a file path or empty', ''),
-    ParameterSpec('startup_timeout_s', 'wall time to wait for those before giving up, s', 'a number > 0', 30.0),
-    ParameterSpec('max_command_age_s', 'real time: oldest command stamp still applied, s', 'a number > 0', 0.05),
-    ParameterSpec('body_frame_id', 'frame id of the hub body frame B in every stamped message', 'a non-empty string',
-                  topics.BODY_FRAME_ID),
-)
+COMMAND_LINE_SPECS = section_specs(PLANT_SECTION, node_only=True)
 
 # Ticks whose deadline was missed, listed in the run report (when they happened tells a stall of
 # the machine from a slow start or a periodic cause); the count goes on past this.
@@ -210,19 +164,18 @@ class PlantNode(Node):
             raise NodeParameterError(
                 f'{NODE_NAME}.duration_s = {self.config.duration_s!r} is not allowed; allowed: a whole number of '
                 f'control periods of {self.control_dt:g} s')
-        self.report_path = values['report_path']
-        if not isinstance(self.report_path, str):
-            raise NodeParameterError(f'{NODE_NAME}.report_path = {self.report_path!r} is not allowed; allowed: a file path or empty')
-        self.wait_for_subscribers = check_integer(NODE_NAME, values, 'wait_for_subscribers', 0)
-        self.wait_for_torque_publishers = check_integer(NODE_NAME, values, 'wait_for_torque_publishers', 0)
-        self.wait_for_file = values['wait_for_file']
-        if not isinstance(self.wait_for_file, str):
-            raise NodeParameterError(f'{NODE_NAME}.wait_for_file = {self.wait_for_file!r} is not allowed; allowed: a file path or empty')
-        self.startup_timeout_s = check_number(NODE_NAME, values, 'startup_timeout_s', 0.0)
-        self.max_command_age_ns = stamps.period_ns(check_number(NODE_NAME, values, 'max_command_age_s', 0.0))
-        self.body_frame_id = values['body_frame_id']
-        if not isinstance(self.body_frame_id, str) or not self.body_frame_id:
-            raise NodeParameterError(f'{NODE_NAME}.body_frame_id = {self.body_frame_id!r} is not allowed; allowed: a non-empty string')
+        own = {name: check(NODE_NAME, values, PLANT_SECTION[name]) for name in (
+            'report_path', 'wait_for_subscribers', 'wait_for_torque_publishers', 'wait_for_file', 'startup_timeout_s',
+            'max_command_age_s', 'body_frame_id')}
+        self.report_path = own['report_path']
+        self.wait_for_subscribers = own['wait_for_subscribers']
+        self.wait_for_torque_publishers = own['wait_for_torque_publishers']
+        self.wait_for_file = own['wait_for_file']
+        self.startup_timeout_s = own['startup_timeout_s']
+        self.max_command_age_ns = stamps.period_ns(own['max_command_age_s'])
+        self.body_frame_id = own['body_frame_id']
+        if not self.body_frame_id:
+            raise NodeParameterError(f'{NODE_NAME}.body_frame_id = \'\' is not allowed; allowed: a non-empty frame id')
         self.divergence_rate = np.deg2rad(self.config.divergence_rate_limit_deg_s)
         self.safety_limit = float(self.config.torque_safety_limit_nm)
         # The emulated sensors: measured once per control tick in publish_loop_inputs.

@@ -28,19 +28,18 @@ import time
 from rclpy.node import Node
 
 from ffr.scenario.factory import ParameterError, build_guidance, control_period
+from ffr.schema.scenario import GUIDANCE_SECTION
 from ffr_msgs.msg import PlantState
 from ffr_msgs.msg import Reference as ReferenceMsg
 from ffr_ros import convert, stamps, topics, wire
 from ffr_ros.node_parameters import (
-    GUIDANCE_SPECS,
-    QOS_DEPTH_SPEC,
     NodeParameterError,
-    ParameterSpec,
-    check_integer,
+    check,
     check_topic,
     declare,
     library_section,
     log_configuration,
+    section_specs,
     topic_spec,
 )
 from ffr_ros.qos import loop_qos
@@ -48,25 +47,13 @@ from ffr_ros.responder_main import serve_until_signal
 
 NODE_NAME = 'guidance_node'
 
-SPECS = GUIDANCE_SPECS + (
-    QOS_DEPTH_SPEC,
+# The file keys and the node-only keys (set by run_scenario.sh on the command line) come from
+# the schema, ffr.schema.scenario.GUIDANCE_SECTION.
+SPECS = section_specs(GUIDANCE_SECTION) + (
     topic_spec('state_topic', topics.STATE_TOPIC, 'the hub state it observes'),
     topic_spec('reference_topic', topics.REFERENCE_TOPIC, 'the reference it publishes'),
-    ParameterSpec('wait_for_subscribers', 'matched subscriptions of its reference publisher before it answers '
-                  '(states arriving earlier are held and answered then)', 'an integer >= 0', 0),
 )
-
-# Keys the node takes from the command line only (run_scenario.sh sets them; the batch runner
-# has no use for them, so a scenario file does not carry them).
-COMMAND_LINE_SPECS: tuple[ParameterSpec, ...] = (
-    ParameterSpec('preview_next_tick', 'publish the reference of tick k + 1 on the state of tick k when the '
-                  "profile's reference depends on time alone (only for a controller that pairs state and "
-                  'reference by tick and stamp, as controller_node does)', 'true, false', False),
-    ParameterSpec('control_rate_hz', 'control rate, Hz: the stamp step of a previewed reference (must equal '
-                  "the plant's)", 'a number > 0 whose period is a whole number of plant steps', 100.0),
-    ParameterSpec('last_tick', "the run's last control tick: no reference is previewed past it (-1: not known)",
-                  'an integer >= -1', -1),
-)
+COMMAND_LINE_SPECS = section_specs(GUIDANCE_SECTION, node_only=True)
 
 
 class GuidanceNode(Node):
@@ -80,26 +67,24 @@ class GuidanceNode(Node):
         section = library_section(values, COMMAND_LINE_SPECS)
         self.guidance = build_guidance(section)
         self.guidance.reset()
-        qos = loop_qos(check_integer(NODE_NAME, values, 'qos_depth', 1))
+        qos = loop_qos(check(NODE_NAME, values, GUIDANCE_SECTION['qos_depth']))
         self.reference_pub = self.create_publisher(
             ReferenceMsg, check_topic(NODE_NAME, values, 'reference_topic'), qos)
         # Raw bytes in and out, unpacked and packed by `wire` (see there why not message objects).
         self.create_subscription(PlantState, check_topic(NODE_NAME, values, 'state_topic'), self._on_state, qos,
                                  raw=True)
         self.references = 0
-        self.wait_for_subscribers = check_integer(NODE_NAME, values, 'wait_for_subscribers', 0)
+        self.wait_for_subscribers = check(NODE_NAME, values, GUIDANCE_SECTION['wait_for_subscribers'])
         self.ready = False
         self.pending: list[bytes] = []
-        preview = values['preview_next_tick']
-        if not isinstance(preview, bool):
-            raise NodeParameterError(f'{NODE_NAME}.preview_next_tick = {preview!r} is not allowed; allowed: true, false')
+        preview = check(NODE_NAME, values, GUIDANCE_SECTION['preview_next_tick'])
         try:
             self.period_ns = stamps.period_ns(
                 control_period({'control_rate_hz': values['control_rate_hz']}, section=NODE_NAME))
         except ParameterError as error:  # a node parameter of this node, as the others it refuses
             raise NodeParameterError(str(error)) from None
         self.preview = preview and self.guidance.state_independent
-        self.last_tick = check_integer(NODE_NAME, values, 'last_tick', -1)
+        self.last_tick = check(NODE_NAME, values, GUIDANCE_SECTION['last_tick'])
         # (tick, stamp) of the reference published ahead, None when the next state is answered on arrival.
         self.previewed: tuple[int, int] | None = None
         # Whatever the profile can compute ahead (the target's propagation: some 40 ms per 200 s

@@ -106,7 +106,7 @@ def parse_yaml_text(text: str, source: str = "<text>", error: type[InputError] =
     try:
         return yaml.load(text, Loader=_RosLikeLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
-        raise error(f"{source}: not valid YAML: {' '.join(str(exc).split())}") from None
+        raise error(f"{source} is not valid YAML: {' '.join(str(exc).split())}") from None
 
 
 def read_text_file(path: str | Path, error: type[InputError] = InputError, what: str = "file") -> str:
