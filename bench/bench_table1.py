@@ -28,8 +28,9 @@ def timed_run(spec, t_end: float, dt: float = 1e-3) -> tuple[float, dict]:
     sim.step(n)
     wall = time.perf_counter() - t0
     e = sim.energies()
-    return wall, {"steps": int(sim.stats[0]), "newton_per_step": float(sim.stats[1] / sim.stats[0]),
-                  "matrix_builds": int(sim.stats[4]),
+    c = sim.counters()
+    return wall, {"steps": c.steps, "newton_per_step": float(c.newton_iterations / c.steps),
+                  "matrix_builds": c.matrix_builds,
                   "energy_drift_rel": float((e.total - sim.initial_total) / sim.initial_total)}
 
 

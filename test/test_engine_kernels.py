@@ -67,13 +67,14 @@ def test_elastic_force_is_gradient_of_energy():
     """f_int = dV/dq (absolute coordinates, inertial rotation increments) to 1e-4 relative (FD)."""
     sim = Simulation(_two_body_system().compile())
     _perturbed(sim, np.random.default_rng(1))
-    v0, _, _, (r_int, *_rest) = sim._evaluate()
+    ev0 = sim._evaluate()
+    v0, r_int = ev0.elastic, ev0.terms.r_int
     grad = np.zeros(sim.model.ndof)
     eps = 1e-7
     for s in range(sim.model.ndof):
         x0, R0 = sim.x, sim.R
         sim.x, sim.R = _shift(sim, s, eps)
-        v1, *_ = sim._evaluate()
+        v1 = sim._evaluate().elastic
         sim.x, sim.R = x0, R0
         grad[s] = (v1 - v0) / eps
     assert np.max(np.abs(grad - r_int)) < 1e-4 * np.max(np.abs(grad))
@@ -86,21 +87,22 @@ def test_tangents_match_finite_differences():
     _perturbed(sim, rng)
     sim.w[:] = rng.normal(size=sim.model.ndof)
     sim.wd[:] = rng.normal(size=sim.model.ndof)
-    _, _, _, (r0, _, _, _, Kt, Ct) = sim._evaluate(True)
+    terms = sim._evaluate(True).terms
+    r0, Kt, Ct = terms.r_int, terms.Kt, terms.Ct
     eps = 1e-7
     Kfd = np.zeros_like(Kt)
     Cfd = np.zeros_like(Ct)
     for s in range(sim.model.ndof):
         x0, R0 = sim.x, sim.R
         sim.x, sim.R = _shift(sim, s, eps)
-        Kfd[:, s] = (sim._evaluate()[3][0] - r0) / eps
+        Kfd[:, s] = (sim._evaluate().terms.r_int - r0) / eps
         sim.x, sim.R = x0, R0
         # r_int is quadratic in w, so a central difference with a large step is exact up to round-off
         h = 1e-3
         sim.w[s] += h
-        rp = sim._evaluate()[3][0].copy()
+        rp = sim._evaluate().terms.r_int.copy()
         sim.w[s] -= 2 * h
-        rm = sim._evaluate()[3][0].copy()
+        rm = sim._evaluate().terms.r_int.copy()
         sim.w[s] += h
         Cfd[:, s] = (rp - rm) / (2 * h)
     assert np.max(np.abs(Cfd - Ct)) < 1e-6 * np.max(np.abs(Cfd))
@@ -112,12 +114,12 @@ def test_rigid_motion_gives_no_strain():
     """Any large rigid rotation + translation of a deformed body leaves its strain energy unchanged."""
     sim = Simulation(_two_body_system().compile())
     _perturbed(sim, np.random.default_rng(3))
-    v0, *_ = sim._evaluate()
+    v0 = sim._evaluate().elastic
     assert v0 > 0
     Q = expm_so3(np.array([1.2, -2.0, 0.7]))
     sim.x = sim.x @ Q.T + np.array([5.0, -3.0, 2.0])
     sim.R = np.einsum("ij,njk->nik", Q, sim.R)
-    v1, *_ = sim._evaluate()
+    v1 = sim._evaluate().elastic
     assert abs(v1 - v0) < 1e-9 * v0
 
 
@@ -134,7 +136,7 @@ def test_rigid_body_node_follows_euler_equations():
     sim = Simulation(s.compile())
     JN = R0 @ J @ R0.T
     expected = np.linalg.solve(JN, -np.cross(w, JN @ w))
-    assert np.allclose(sim.node_acceleration(0)[1], expected, rtol=0, atol=1e-12)
+    assert np.allclose(sim.node_acceleration(0).angular, expected, rtol=0, atol=1e-12)
 
 
 def test_prescribed_rotation_and_translation_are_exact():
@@ -150,7 +152,7 @@ def test_prescribed_rotation_and_translation_are_exact():
     sim.step(250)
     assert np.allclose(sim.R[0], expm_so3(np.array([0, 0, 2.0 * sim.t])), atol=1e-12)
     assert abs(sim.x[0, 1] - 0.05 * np.sin(3.0 * sim.t)) < 1e-12
-    assert np.allclose(sim.node_velocity(0)[1], [0, 0, 2.0], atol=1e-12)
+    assert np.allclose(sim.node_velocity(0).angular, [0, 0, 2.0], atol=1e-12)
 
 
 def test_spherical_joint_shares_position_only():

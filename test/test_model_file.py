@@ -132,8 +132,8 @@ def test_rigid_body_trajectory_conserves_momentum_with_scalar_last_quaternions()
     m = load_model("rigid_body")
     J = np.array([[2.0, 0.1, 0.0], [0.1, 3.0, -0.2], [0.0, -0.2, 4.0]])
     sim = m.simulation()
-    rec, summary = run_recorded(sim, 0.2, record_every=10, progress=False)
-    a = rec.arrays()
+    run = run_recorded(sim, 0.2, record_every=10, progress=False)
+    a, summary = run.recorder.arrays(), run.summary
     assert a["t"].shape == (21,) and a["t"][0] == 0.0 and a["t"][-1] == pytest.approx(0.2)
     assert summary.steps == 200
     H = []

@@ -97,7 +97,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     model = load_model(args.model, _overrides(args))
     t_end = args.t_end if args.t_end is not None else model.t_end
     sim = model.simulation()
-    rec, summary = run_recorded(sim, t_end, record_every=args.record_every, progress=not args.quiet)
+    run = run_recorded(sim, t_end, record_every=args.record_every, progress=not args.quiet)
+    rec, summary = run.recorder, run.summary
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rec.save(out / "trajectory.npz")

@@ -1,8 +1,15 @@
-"""Turn a MultibodySystem into the padded arrays the compiled kernels read."""
+"""Turn a MultibodySystem into the padded arrays the compiled kernels read.
+
+The arrays travel to the numba kernels as the NamedTuples below (numba takes NamedTuples of
+arrays as arguments of compiled functions and reads their fields by name at no cost). Shapes use
+nb superelements, nm mass elements, nl loads, np prescribed motions, NM the largest number of
+nodes of one element and DM the largest local size (6 per node plus the body's modes); rows of
+shorter elements are padded (node index -1, zero matrices).
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -11,6 +18,77 @@ from ffr.errors import ModelError
 
 if TYPE_CHECKING:
     from ffr.engine.multibody import MultibodySystem
+
+
+class SlotLayout(NamedTuple):
+    """Where each coordinate lives in the velocity vector, and the sizes of the kernels' scratch."""
+
+    dofs: np.ndarray            #: (nn, 6) int64: velocity slot of node n's v_x, v_y, v_z, w_x, w_y, w_z
+    n_node_slots: int           #: slots of the nodes; modal coordinate i has slot n_node_slots + i
+    free: np.ndarray            #: (nfree,) int64: the slots the integrator solves for
+    prescribed_slots: np.ndarray  #: (ns,) int64: slots driven by a prescribed motion
+    band_order: np.ndarray      #: (nfree,) int64: band_order[k] = position in `free` of banded unknown k
+    bandwidth: int              #: half-bandwidth of the reordered iteration matrix
+    max_local_size: int         #: DM: largest 6 * nodes + modes of one element
+    max_element_nodes: int      #: NM: largest node count of one element
+
+
+class BodyArrays(NamedTuple):
+    """The Craig-Bampton superelements (elastic and damping forces), padded to NM nodes, DM rows."""
+
+    nodes: np.ndarray           #: (nb, NM) int64: interface node indices, -1 past n_nodes
+    n_nodes: np.ndarray         #: (nb,) int64: interface nodes of each body
+    frame: np.ndarray           #: (nb,) int64: position in `nodes` of the node carrying the floating frame
+    X: np.ndarray               #: (nb, NM, 3) m: undeformed interface node positions in body axes
+    S: np.ndarray               #: (nb, NM, 3, 3): constant offsets C_b0^T R_j0 of each node's axes
+    K: np.ndarray               #: (nb, DM, DM): reduced stiffness on [6 per node, modes] (N/m, N m/rad, ...)
+    D: np.ndarray               #: (nb, DM, DM): reduced damping, same rows (N s/m, ...)
+    modal_offset: np.ndarray    #: (nb,) int64: first modal coordinate of the body in eta
+    n_modes: np.ndarray         #: (nb,) int64: kept fixed-interface modes k
+    damped: np.ndarray          #: (nb,) bool: D has a non-zero entry
+
+
+class MassArrays(NamedTuple):
+    """The mass elements (inertia and quadratic velocity forces), padded to NM nodes, DM rows.
+
+    Every superelement's own reduced mass is one of them (after the model's point masses and
+    rigid bodies), carried by the body's floating frame.
+    """
+
+    nodes: np.ndarray           #: (nm, NM) int64: node indices, -1 past n_nodes
+    n_nodes: np.ndarray         #: (nm,) int64
+    frame: np.ndarray           #: (nm,) int64: position in `nodes` of the node whose frame carries M
+    S: np.ndarray               #: (nm, 3, 3): constant offset of the mass frame from that node's axes
+    M: np.ndarray               #: (nm, DM, DM): constant local mass matrix (kg, kg m, kg m^2)
+    modal_offset: np.ndarray    #: (nm,) int64: first modal coordinate in eta
+    n_modes: np.ndarray         #: (nm,) int64
+    quadratic: np.ndarray       #: (nm,) bool: with quadratic velocity (gyroscopic, centrifugal) terms
+
+
+class LoadArrays(NamedTuple):
+    """Applied loads: load q is fn(t) * vector on node `node`, inside its time window."""
+
+    node: np.ndarray            #: (nl,) int64
+    frame: np.ndarray           #: (nl,) int64: 0 inertial components, 1 node frame (follower load)
+    vector: np.ndarray          #: (nl, 6): force [N] then torque [N m]; written in place for control torques
+    fn_kind: np.ndarray         #: (nl,) int64: time function code (time_functions.KIND_*; -1 callable)
+    fn_params: np.ndarray       #: (nl, 6): time function parameters
+    fn_override: np.ndarray     #: (nl, 3): (f, f', f'') of a callable function, refreshed each step
+    window: np.ndarray          #: (nl, 2) s: the load acts for window[0] <= t < window[1]
+
+
+class PrescribedArrays(NamedTuple):
+    """Prescribed motions: a translation component x0 + f(t), or a rotation exp(f(t) axis) R0."""
+
+    motion: np.ndarray          #: (np,) int64: 0 translation, 1 rotation
+    node: np.ndarray            #: (np,) int64
+    component: np.ndarray       #: (np,) int64: translation component 0..2
+    axis: np.ndarray            #: (np, 3): inertial rotation axis (unit)
+    x0: np.ndarray              #: (np,) m: x_c(0) - f(0) of a translation
+    R0: np.ndarray              #: (np, 3, 3): exp(-f(0) axis) R(0) of a rotation
+    fn_kind: np.ndarray         #: (np,) int64: time function code (-1 callable)
+    fn_params: np.ndarray       #: (np, 6)
+    fn_override: np.ndarray     #: (np, 3): (f, f', f'') of a callable function, refreshed each step
 
 
 @dataclass
@@ -25,10 +103,11 @@ class CompiledModel:
     free: np.ndarray
     fixed_slots: np.ndarray
     presc_slots: np.ndarray
-    body_arrays: tuple
-    mass_arrays: tuple
-    load_arrays: tuple
-    presc_arrays: tuple
+    slots: SlotLayout
+    body_arrays: BodyArrays
+    mass_arrays: MassArrays
+    load_arrays: LoadArrays
+    presc_arrays: PrescribedArrays
     callable_loads: list[int]
     callable_prescribed: list[int]
     DM: int = 6
@@ -161,7 +240,7 @@ def compile_system(sys: MultibodySystem) -> CompiledModel:
         if pe_kind[i] < 0:
             callable_prescribed.append(i)
         # the prescribed value at t = 0 defines the start; store x0 so that x(t) = x0 + f(t) - f(0)
-        f0 = p.function(0.0)[0]
+        f0 = p.function(0.0).value
         if p.kind == "translation":
             pe_x0[i] -= f0
         else:
@@ -180,14 +259,22 @@ def compile_system(sys: MultibodySystem) -> CompiledModel:
     from ffr.engine.banded import band_ordering
     band_order, bandwidth = band_ordering(free, couplings)
 
+    fixed_slots = np.array(sorted(fixed), dtype=np.int64)
+    presc_slots = np.array(sorted(presc), dtype=np.int64)
     return CompiledModel(
         system=sys, n_nodes=nn, n_node_slots=n_node_slots, ndof=ndof, dofs=dofs, free=free,
-        fixed_slots=np.array(sorted(fixed), dtype=np.int64),
-        presc_slots=np.array(sorted(presc), dtype=np.int64),
-        body_arrays=(eb_nodes, eb_nn, eb_frame, eb_X, eb_S, eb_K, eb_D, eb_moff, eb_k, eb_damped),
+        fixed_slots=fixed_slots, presc_slots=presc_slots,
+        slots=SlotLayout(dofs=dofs, n_node_slots=n_node_slots, free=free, prescribed_slots=presc_slots,
+                         band_order=band_order, bandwidth=int(bandwidth), max_local_size=DM,
+                         max_element_nodes=NM),
+        body_arrays=BodyArrays(nodes=eb_nodes, n_nodes=eb_nn, frame=eb_frame, X=eb_X, S=eb_S, K=eb_K, D=eb_D,
+                               modal_offset=eb_moff, n_modes=eb_k, damped=eb_damped),
         DM=DM, NM=NM, band_order=band_order, bandwidth=bandwidth,
-        mass_arrays=(me_nodes, me_nn, me_frame, me_S, me_M, me_moff, me_k, me_quad),
-        load_arrays=(ld_node, ld_frame, ld_vec, ld_kind, ld_par, ld_override, ld_win),
-        presc_arrays=(pe_type, pe_node, pe_comp, pe_axis, pe_x0, pe_R0, pe_kind, pe_par, pe_override),
+        mass_arrays=MassArrays(nodes=me_nodes, n_nodes=me_nn, frame=me_frame, S=me_S, M=me_M,
+                               modal_offset=me_moff, n_modes=me_k, quadratic=me_quad),
+        load_arrays=LoadArrays(node=ld_node, frame=ld_frame, vector=ld_vec, fn_kind=ld_kind, fn_params=ld_par,
+                               fn_override=ld_override, window=ld_win),
+        presc_arrays=PrescribedArrays(motion=pe_type, node=pe_node, component=pe_comp, axis=pe_axis, x0=pe_x0,
+                                      R0=pe_R0, fn_kind=pe_kind, fn_params=pe_par, fn_override=pe_override),
         callable_loads=callable_loads, callable_prescribed=callable_prescribed,
     )

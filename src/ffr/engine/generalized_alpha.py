@@ -25,16 +25,88 @@ stiff axial modes' step-to-step noise while leaving the slow bending modes untou
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from ffr.engine.banded import band_factor, band_solve
 from ffr.engine.kernels import assemble, make_work
 from ffr.geometry.rotations import expm_so3
-from ffr.engine.time_functions import evaluate
+from ffr.engine.time_functions import ACCELERATION, RATE, VALUE, evaluate
+
+# Entries of StepState.energy [J].
+ENERGY_KINETIC = 0
+ENERGY_ELASTIC = 1
+ENERGY_EXTERNAL_WORK = 2
+ENERGY_DISSIPATED = 3
+N_ENERGIES = 4
+
+# Entries of StepState.stats (running totals since the state was made).
+STAT_STEPS = 0              # steps taken
+STAT_ITERATIONS = 1         # Newton iterations
+STAT_MAX_ITERATIONS = 2     # most Newton iterations in one step
+STAT_FAILURES = 3           # steps that did not converge, or a singular iteration matrix
+STAT_MATRIX_BUILDS = 4      # iteration matrices built and factorised
+N_STATS = 5
 
 
-def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
+class AlphaParameters(NamedTuple):
+    """Chung-Hulbert generalised-alpha coefficients."""
+
+    alpha_m: float
+    alpha_f: float
+    beta: float
+    gamma: float
+
+
+class StepSettings(NamedTuple):
+    """What `advance` needs to know about the integration (constant over a call)."""
+
+    h: float                #: s, step size
+    alpha_m: float          #: generalised-alpha coefficients (AlphaParameters)
+    alpha_f: float
+    beta: float
+    gamma: float
+    tol: float              #: m/s or rad/s: a step is accepted when c_gamma |d wd| < tol
+    max_iter: int           #: Newton iterations allowed per step
+    jacobian_every: int     #: steps an iteration matrix is reused for
+    track_node: int         #: node whose body-frame rate is integrated into theta (-1: none)
+
+
+class StepState(NamedTuple):
+    """The arrays `advance` updates in place (nn nodes, k modes, ndof slots, nfree free slots)."""
+
+    x: np.ndarray           #: (nn, 3) m, inertial node positions
+    R: np.ndarray           #: (nn, 3, 3) node -> inertial rotations
+    eta: np.ndarray         #: (k,) modal coordinates
+    w: np.ndarray           #: (ndof,) velocities: inertial v [m/s], inertial angular rate [rad/s], modal rates
+    wd: np.ndarray          #: (ndof,) true accelerations
+    a: np.ndarray           #: (ndof,) algorithmic accelerations of generalised-alpha
+    energy: np.ndarray      #: (4,) J, indexed by ENERGY_*: kinetic, elastic, external work, dissipated
+    theta: np.ndarray       #: (3,) rad, time integral of track_node's body-frame rate (Eq. 24)
+    jac: np.ndarray         #: (nfree, 2 bw + 1) banded LU factors of the iteration matrix
+    jac_age: np.ndarray     #: (1,) int64: steps since jac was built; < 0: no matrix yet
+    stats: np.ndarray       #: (5,) int64, indexed by STAT_*
+
+
+class StepCounters(NamedTuple):
+    """StepState.stats as named integers."""
+
+    steps: int
+    newton_iterations: int
+    newton_max_per_step: int
+    failures: int
+    matrix_builds: int
+
+    @classmethod
+    def of(cls, stats: np.ndarray) -> "StepCounters":
+        return cls(steps=int(stats[STAT_STEPS]), newton_iterations=int(stats[STAT_ITERATIONS]),
+                   newton_max_per_step=int(stats[STAT_MAX_ITERATIONS]), failures=int(stats[STAT_FAILURES]),
+                   matrix_builds=int(stats[STAT_MATRIX_BUILDS]))
+
+
+def alpha_parameters(rho_inf: float) -> AlphaParameters:
     """(alpha_m, alpha_f, beta, gamma) of Chung-Hulbert generalised-alpha for spectral radius rho_inf."""
     if not 0.0 <= rho_inf <= 1.0:
         raise ValueError(f"integrator 'rho_inf'={rho_inf!r} must be within [0, 1]")
@@ -42,7 +114,7 @@ def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
     af = rho_inf / (rho_inf + 1.0)
     gamma = 0.5 - am + af
     beta = 0.25 * (1.0 - am + af) ** 2
-    return am, af, beta, gamma
+    return AlphaParameters(am, af, beta, gamma)
 
 
 @njit(cache=True)
@@ -67,78 +139,104 @@ def _update_positions(x0, R0, eta0, delta, h, dofs, n_node_slots, x1, R1, eta1):
 
 
 @njit(cache=True)
-def _apply_prescribed(t, x1, R1, w1, wd1, dofs, pe_type, pe_node, pe_comp, pe_axis, pe_x0, pe_R0,
-                      pe_kind, pe_par, pe_override):
-    for p in range(pe_type.shape[0]):
-        f = _tf_value(pe_kind[p], pe_par[p], pe_override[p], t)
-        n = pe_node[p]
-        if pe_type[p] == 0:
-            c = pe_comp[p]
+def _apply_prescribed(t, x1, R1, w1, wd1, dofs, prescribed):
+    """Prescribed positions, velocities and accelerations at t (prescribed: PrescribedArrays)."""
+    for p in range(prescribed.motion.shape[0]):
+        f = _tf_value(prescribed.fn_kind[p], prescribed.fn_params[p], prescribed.fn_override[p], t)
+        n = prescribed.node[p]
+        if prescribed.motion[p] == 0:
+            c = prescribed.component[p]
             s = dofs[n, c]
-            w1[s] = f[1]
-            wd1[s] = f[2]
+            w1[s] = f[RATE]
+            wd1[s] = f[ACCELERATION]
             for m in range(x1.shape[0]):
                 if dofs[m, c] == s:
-                    x1[m, c] = pe_x0[p] + f[0]
+                    x1[m, c] = prescribed.x0[p] + f[VALUE]
         else:
-            ax = pe_axis[p]
-            R1[n] = expm_so3(ax * f[0]) @ pe_R0[p]
+            ax = prescribed.axis[p]
+            R1[n] = expm_so3(ax * f[VALUE]) @ prescribed.R0[p]
             for c in range(3):
-                w1[dofs[n, 3 + c]] = ax[c] * f[1]
-                wd1[dofs[n, 3 + c]] = ax[c] * f[2]
+                w1[dofs[n, 3 + c]] = ax[c] * f[RATE]
+                wd1[dofs[n, 3 + c]] = ax[c] * f[ACCELERATION]
 
 
 @njit(cache=True)
-def _external_loads(t, R, dofs, ndof, ld_node, ld_frame, ld_vec, ld_kind, ld_par, ld_override, ld_win,
-                    f_ext, fl_node, fl_val):
-    """Inertial loads into f_ext; node-frame (follower) loads into (fl_node, fl_val)."""
+def _external_loads(t, R, dofs, ndof, loads, f_ext, fl_node, fl_val):
+    """Inertial loads into f_ext; node-frame (follower) loads into (fl_node, fl_val); returns their count.
+
+    loads: LoadArrays.
+    """
     f_ext[:] = 0.0
     nf = 0
-    for q in range(ld_node.shape[0]):
-        if t < ld_win[q, 0] or t >= ld_win[q, 1]:
+    for q in range(loads.node.shape[0]):
+        if t < loads.window[q, 0] or t >= loads.window[q, 1]:
             scale = 0.0
         else:
-            scale = _tf_value(ld_kind[q], ld_par[q], ld_override[q], t)[0]
-        n = ld_node[q]
-        if ld_frame[q] == 0:
+            scale = _tf_value(loads.fn_kind[q], loads.fn_params[q], loads.fn_override[q], t)[VALUE]
+        n = loads.node[q]
+        if loads.frame[q] == 0:
             for c in range(6):
-                f_ext[dofs[n, c]] += scale * ld_vec[q, c]
+                f_ext[dofs[n, c]] += scale * loads.vector[q, c]
         else:
             fl_node[nf] = n
             for c in range(6):
-                fl_val[nf, c] = scale * ld_vec[q, c]
+                fl_val[nf, c] = scale * loads.vector[q, c]
             nf += 1
     return nf
 
 
 @njit(cache=True)
-def advance(nsteps, t, h, am, af, beta, gamma, tol, max_iter, jac_every,
-            x, R, eta, w, wd, a, energy, theta, track_node, jac, jac_age, order, bw,
-            dofs, n_node_slots, free,
-            eb_nodes, eb_nn, eb_frame, eb_X, eb_S, eb_K, eb_D, eb_moff, eb_k, eb_damped,
-            me_nodes, me_nn, me_frame, me_S, me_M, me_moff, me_k, me_quad,
-            ld_node, ld_frame, ld_vec, ld_kind, ld_par, ld_override, ld_win,
-            pe_type, pe_node, pe_comp, pe_axis, pe_x0, pe_R0, pe_kind, pe_par, pe_override,
-            presc_slots, stats, DM, NM):
-    """Advance the state in place by nsteps steps of size h from time t; returns the new time.
+def advance(nsteps, t, settings, state, slots, bodies, masses, loads, prescribed):
+    """Advance `state` in place by nsteps steps of size settings.h from time t; returns the new time.
 
-    Newton's method uses the banded LU factors `jac` of the iteration matrix (free coordinates in
-    the band `order`, half-bandwidth bw), kept between calls and rebuilt when it is older than
-    `jac_every` steps, when a step needs more than 4 iterations, or
-    when jac_age[0] < 0 (no matrix yet). energy = [kinetic, elastic, external_work, dissipated];
-    theta accumulates the body-frame rate of track_node (trapezoidal; the pseudo Euler angles of
-    Eq. 24). stats = [steps, iterations, max iterations in a step, failures, matrix builds].
+    settings: StepSettings; state: StepState; slots, bodies, masses, loads, prescribed: the
+    model's SlotLayout, BodyArrays, MassArrays, LoadArrays and PrescribedArrays
+    (ffr.engine.compiled_model).
+
+    Newton's method uses the banded LU factors `state.jac` of the iteration matrix (free
+    coordinates in the band order slots.band_order, half-bandwidth slots.bandwidth), kept between
+    calls and rebuilt when it is older than `settings.jacobian_every` steps, when a step needs
+    more than 4 iterations, or when state.jac_age[0] < 0 (no matrix yet). state.energy and
+    state.stats are indexed by ENERGY_* and STAT_*; state.theta accumulates the body-frame rate
+    of settings.track_node (trapezoidal; the pseudo Euler angles of Eq. 24).
     """
+    h = settings.h
+    am = settings.alpha_m
+    af = settings.alpha_f
+    beta = settings.beta
+    gamma = settings.gamma
+    tol = settings.tol
+    max_iter = settings.max_iter
+    jac_every = settings.jacobian_every
+    track_node = settings.track_node
+    x = state.x
+    R = state.R
+    eta = state.eta
+    w = state.w
+    wd = state.wd
+    a = state.a
+    energy = state.energy
+    theta = state.theta
+    jac = state.jac
+    jac_age = state.jac_age
+    stats = state.stats
+    dofs = slots.dofs
+    n_node_slots = slots.n_node_slots
+    free = slots.free
+    order = slots.band_order
+    bw = slots.bandwidth
+    presc_slots = slots.prescribed_slots
+
     ndof = w.shape[0]
     nfree = free.shape[0]
-    work = make_work(DM, NM)
+    work = make_work(slots.max_local_size, slots.max_element_nodes)
     r_int = np.zeros(ndof)
     f_fol = np.zeros(ndof)
     f_ext = np.zeros(ndof)
     S = np.zeros((ndof, ndof))
     rf = np.zeros(nfree)
-    fl_node = np.zeros(ld_node.shape[0], dtype=np.int64)
-    fl_val = np.zeros((ld_node.shape[0], 6))
+    fl_node = np.zeros(loads.node.shape[0], dtype=np.int64)
+    fl_val = np.zeros((loads.node.shape[0], 6))
     x1 = x.copy()
     R1 = R.copy()
     eta1 = eta.copy()
@@ -152,12 +250,12 @@ def advance(nsteps, t, h, am, af, beta, gamma, tol, max_iter, jac_every,
     ca = (1.0 - af) / (1.0 - am)
 
     # power at the start of the first step (trapezoidal external work and dissipation)
-    nfl = _external_loads(t, R, dofs, ndof, ld_node, ld_frame, ld_vec, ld_kind, ld_par, ld_override,
-                          ld_win, f_ext, fl_node, fl_val)
-    v_el, t_kin, pd_old = assemble(x, R, eta, w, wd, dofs, n_node_slots, eb_nodes, eb_nn, eb_frame,
-                                   eb_X, eb_S, eb_K, eb_D, eb_moff, eb_k, eb_damped, me_nodes, me_nn,
-                                   me_frame, me_S, me_M, me_moff, me_k, me_quad, fl_node[:nfl],
-                                   fl_val[:nfl], False, 1.0, cg, cb, r_int, f_fol, S, work)
+    nfl = _external_loads(t, R, dofs, ndof, loads, f_ext, fl_node, fl_val)
+    ev = assemble(x, R, eta, w, wd, slots, bodies, masses, fl_node[:nfl], fl_val[:nfl], False, 1.0, cg, cb,
+                  r_int, f_fol, S, work)
+    v_el = ev.elastic
+    t_kin = ev.kinetic
+    pd_old = ev.damping_power
     p_old = 0.0
     for i in range(ndof):
         p_old += w[i] * (f_ext[i] + f_fol[i])
@@ -172,8 +270,7 @@ def advance(nsteps, t, h, am, af, beta, gamma, tol, max_iter, jac_every,
         for i in range(ndof):
             wd1[i] = wd[i]
         # prescribed slot velocities/accelerations at t1 enter wd1 before the recurrences
-        _apply_prescribed(t1, x1, R1, w1, wd1, dofs, pe_type, pe_node, pe_comp, pe_axis, pe_x0,
-                          pe_R0, pe_kind, pe_par, pe_override)
+        _apply_prescribed(t1, x1, R1, w1, wd1, dofs, prescribed)
         for i in range(ndof):
             a1[i] = ((1.0 - af) * wd1[i] + af * wd[i] - am * a[i]) / (1.0 - am)
         converged = False
@@ -184,27 +281,25 @@ def advance(nsteps, t, h, am, af, beta, gamma, tol, max_iter, jac_every,
                 delta[i] = w[i] + h * (0.5 - beta) * a[i] + h * beta * a1[i]
                 w1[i] = w[i] + h * ((1.0 - gamma) * a[i] + gamma * a1[i])
             _update_positions(x, R, eta, delta, h, dofs, n_node_slots, x1, R1, eta1)
-            _apply_prescribed(t1, x1, R1, w1, wd1, dofs, pe_type, pe_node, pe_comp, pe_axis, pe_x0,
-                              pe_R0, pe_kind, pe_par, pe_override)
+            _apply_prescribed(t1, x1, R1, w1, wd1, dofs, prescribed)
             if converged or it >= max_iter:
                 break
-            nfl = _external_loads(t1, R1, dofs, ndof, ld_node, ld_frame, ld_vec, ld_kind, ld_par,
-                                  ld_override, ld_win, f_ext, fl_node, fl_val)
+            nfl = _external_loads(t1, R1, dofs, ndof, loads, f_ext, fl_node, fl_val)
             build = jac_age[0] < 0 or jac_age[0] >= jac_every or (it >= 4 and not rebuilt)
-            v_el, t_kin, p_damp = assemble(x1, R1, eta1, w1, wd1, dofs, n_node_slots, eb_nodes, eb_nn,
-                                           eb_frame, eb_X, eb_S, eb_K, eb_D, eb_moff, eb_k, eb_damped,
-                                           me_nodes, me_nn, me_frame, me_S, me_M, me_moff, me_k,
-                                           me_quad, fl_node[:nfl], fl_val[:nfl], build, 1.0, cg, cb,
-                                           r_int, f_fol, S, work)
+            ev = assemble(x1, R1, eta1, w1, wd1, slots, bodies, masses, fl_node[:nfl], fl_val[:nfl], build,
+                          1.0, cg, cb, r_int, f_fol, S, work)
+            v_el = ev.elastic
+            t_kin = ev.kinetic
+            p_damp = ev.damping_power
             for i in range(ndof):
                 r[i] = r_int[i] - f_ext[i] - f_fol[i]
             if build:
                 if not band_factor(S, free, order, bw, jac):
-                    stats[3] += 1
+                    stats[STAT_FAILURES] += 1
                     break
                 jac_age[0] = 0
                 rebuilt = True
-                stats[4] += 1
+                stats[STAT_MATRIX_BUILDS] += 1
             for i in range(nfree):
                 rf[i] = -r[free[order[i]]]
             band_solve(jac, bw, rf)
@@ -220,11 +315,11 @@ def advance(nsteps, t, h, am, af, beta, gamma, tol, max_iter, jac_every,
             it += 1
             if big < tol:
                 converged = True
-        stats[1] += it
-        if it > stats[2]:
-            stats[2] = it
+        stats[STAT_ITERATIONS] += it
+        if it > stats[STAT_MAX_ITERATIONS]:
+            stats[STAT_MAX_ITERATIONS] = it
         if not converged:
-            stats[3] += 1
+            stats[STAT_FAILURES] += 1
         jac_age[0] += 1
         # accept (energies and powers from the last evaluation, one correction below tol earlier)
         p_new = 0.0
@@ -232,10 +327,10 @@ def advance(nsteps, t, h, am, af, beta, gamma, tol, max_iter, jac_every,
             p_new += w1[i] * (f_ext[i] + f_fol[i])
         for s in presc_slots:
             p_new += w1[s] * r[s]
-        energy[0] = t_kin
-        energy[1] = v_el
-        energy[2] += 0.5 * h * (p_old + p_new)
-        energy[3] += 0.5 * h * (pd_old + p_damp)
+        energy[ENERGY_KINETIC] = t_kin
+        energy[ENERGY_ELASTIC] = v_el
+        energy[ENERGY_EXTERNAL_WORK] += 0.5 * h * (p_old + p_new)
+        energy[ENERGY_DISSIPATED] += 0.5 * h * (pd_old + p_damp)
         p_old = p_new
         pd_old = p_damp
         if track_node >= 0:
@@ -250,5 +345,5 @@ def advance(nsteps, t, h, am, af, beta, gamma, tol, max_iter, jac_every,
         wd[:] = wd1
         a[:] = a1
         t = t1
-        stats[0] += 1
+        stats[STAT_STEPS] += 1
     return t

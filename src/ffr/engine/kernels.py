@@ -38,18 +38,51 @@ formed only when the integrator asks for a new iteration matrix.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from ffr.geometry.rotations import hat, left_jacobian_inv, logm_so3
 
 
+class Workspace(NamedTuple):
+    """Scratch arrays of assemble for one element (DM = largest local size, NM = most nodes)."""
+
+    e: np.ndarray      #: (DM,) local deformations e_b
+    s: np.ndarray      #: (DM,) K e (stress-like local forces)
+    wl: np.ndarray     #: (DM,) local velocities
+    al: np.ndarray     #: (DM,) local accelerations
+    t1: np.ndarray     #: (DM,) scratch vector
+    t2: np.ndarray     #: (DM,) scratch vector
+    B: np.ndarray      #: (DM, DM) de/dq of a body
+    T1: np.ndarray     #: (DM, DM) scratch matrix
+    Mg: np.ndarray     #: (DM, DM) mass matrix in inertial axes
+    idx: np.ndarray    #: (DM,) int64 global slots of the local rows
+    Jw: np.ndarray     #: (NM, 3, 3) Jl^-1(theta_j) per interface node
+
+
+class Assembled(NamedTuple):
+    """The scalars of one evaluation of the equations of motion."""
+
+    elastic: float         #: J, sum of V_b
+    kinetic: float         #: J
+    damping_power: float   #: W, power dissipated by structural damping
+
+
+class BodyDeformation(NamedTuple):
+    """Local deformations of one superelement and its floating frame."""
+
+    e: np.ndarray          #: (6 nn + k,) interface blocks [u_j (m), theta_j (rad)] then modes
+    C: np.ndarray          #: (3, 3) frame axes, body -> inertial
+
+
 @njit(cache=True)
 def make_work(DM, NM):
     """Scratch arrays for assemble (allocated once per stepper call, not per evaluation)."""
-    return (np.zeros(DM), np.zeros(DM), np.zeros(DM), np.zeros(DM), np.zeros(DM), np.zeros(DM),
-            np.zeros((DM, DM)), np.zeros((DM, DM)), np.zeros((DM, DM)), np.zeros(DM, dtype=np.int64),
-            np.zeros((NM, 3, 3)), np.zeros((NM, 3)))
+    return Workspace(np.zeros(DM), np.zeros(DM), np.zeros(DM), np.zeros(DM), np.zeros(DM), np.zeros(DM),
+                     np.zeros((DM, DM)), np.zeros((DM, DM)), np.zeros((DM, DM)), np.zeros(DM, dtype=np.int64),
+                     np.zeros((NM, 3, 3)))
 
 
 @njit(cache=True)
@@ -132,7 +165,7 @@ def body_deformation(x, R, eta, nodes, nn, frame, X, S, moff, k):
     e = np.zeros(6 * nn + k)
     Jw = np.zeros((nn, 3, 3))
     _deformation(x, R, eta, nodes, nn, frame, X, S, moff, k, C, e, Jw)
-    return e, C
+    return BodyDeformation(e, C)
 
 
 @njit(cache=True)
@@ -245,19 +278,23 @@ def _rot_blocks(C, v, out, nblk, k, transpose):
 
 
 @njit(cache=True)
-def assemble(x, R, eta, w, acc, dofs, n_node_slots,
-             eb_nodes, eb_nn, eb_frame, eb_X, eb_S, eb_K, eb_D, eb_moff, eb_k, eb_damped,
-             me_nodes, me_nn, me_frame, me_S, me_M, me_moff, me_k, me_quad,
-             fl_node, fl_val, want_matrix, cm, cc, ck, r_int, f_fol, S, work):
+def assemble(x, R, eta, w, acc, slots, bodies, masses, fl_node, fl_val, want_matrix, cm, cc, ck,
+             r_int, f_fol, S, work):
     """One evaluation of the equations of motion at (x, R, eta, w) with accelerations acc.
+
+    slots, bodies, masses: the model's SlotLayout, BodyArrays and MassArrays
+    (ffr.engine.compiled_model); work: a Workspace from make_work.
 
     Fills r_int = M acc + g + f_int + f_damp (inertial, quadratic velocity, elastic and damping
     forces) and f_fol (follower loads: node-frame force/torque fl_val[q] on node fl_node[q] in
     inertial components). If want_matrix, also S = cm M + cc d(r_int)/dw + ck d(r_int - f_fol)/dq
-    (the generalised-alpha iteration matrix for cm = 1). Returns (elastic energy, kinetic energy,
-    damping power).
+    (the generalised-alpha iteration matrix for cm = 1). Returns an Assembled (elastic energy,
+    kinetic energy, damping power).
     """
-    e, s, wl, al, t1, t2, B, T1, Mg, idx, Jw, _ = work
+    e, s, wl, al, t1, t2, B, T1, Mg, idx, Jw = (work.e, work.s, work.wl, work.al, work.t1, work.t2,
+                                                work.B, work.T1, work.Mg, work.idx, work.Jw)
+    dofs = slots.dofs
+    n_node_slots = slots.n_node_slots
     for i in range(r_int.shape[0]):
         r_int[i] = 0.0
         f_fol[i] = 0.0
@@ -270,23 +307,23 @@ def assemble(x, R, eta, w, acc, dofs, n_node_slots,
     xr = np.empty(3)
 
     # ---- superelements: elastic and damping forces --------------------------------------
-    for b in range(eb_nn.shape[0]):
-        nn = eb_nn[b]
-        k = eb_k[b]
+    for b in range(bodies.n_nodes.shape[0]):
+        nn = bodies.n_nodes[b]
+        k = bodies.n_modes[b]
         D = 6 * nn + k
-        nodes = eb_nodes[b]
-        a = eb_frame[b]
+        nodes = bodies.nodes[b]
+        a = bodies.frame[b]
         na = nodes[a]
-        _deformation(x, R, eta, nodes, nn, a, eb_X[b], eb_S[b], eb_moff[b], k, C, e, Jw)
-        Kb = eb_K[b]
+        _deformation(x, R, eta, nodes, nn, a, bodies.X[b], bodies.S[b], bodies.modal_offset[b], k, C, e, Jw)
+        Kb = bodies.K[b]
         _matvec(Kb, e, s, D)
         acc_v = 0.0
         for i in range(D):
             acc_v += e[i] * s[i]
         v_el += 0.5 * acc_v
-        _slots(dofs, nodes, nn, n_node_slots, eb_moff[b], k, idx)
+        _slots(dofs, nodes, nn, n_node_slots, bodies.modal_offset[b], k, idx)
         _body_forces(C, x, nodes, nn, a, k, s, Jw, idx, r_int)
-        if eb_damped[b]:
+        if bodies.damped[b]:
             # e_dot = B w: u_dot_j = C^T (v_j - v_a - w_a x (x_j - x_a)), th_dot_j = Jl^-1 C^T (w_j - w_a)
             for i in range(D):
                 t1[i] = 0.0
@@ -310,7 +347,7 @@ def assemble(x, R, eta, w, acc, dofs, n_node_slots,
                 _mv(Jw[j], tmp, t1, 6 * j + 3)
             for i in range(k):
                 t1[6 * nn + i] = w[idx[6 * nn + i]]
-            _matvec(eb_D[b], t1, t2, D)
+            _matvec(bodies.D[b], t1, t2, D)
             for i in range(D):
                 p_damp += t1[i] * t2[i]
             _body_forces(C, x, nodes, nn, a, k, t2, Jw, idx, r_int)
@@ -318,8 +355,8 @@ def assemble(x, R, eta, w, acc, dofs, n_node_slots,
             _body_b(C, x, nodes, nn, a, k, Jw, B)
             # B^T K B (and B^T D B) in local indices
             _add_congruence(Kb, B, ck, idx, D, T1, S)
-            if eb_damped[b]:
-                _add_congruence(eb_D[b], B, cc, idx, D, T1, S)
+            if bodies.damped[b]:
+                _add_congruence(bodies.D[b], B, cc, idx, D, T1, S)
             # geometric part: force directions turn with the frame (dC/dpsi_a), moment arms change;
             # the derivative of Jl^-1 is neglected (second order in the local rotations)
             fx = np.empty(3)
@@ -345,16 +382,16 @@ def assemble(x, R, eta, w, acc, dofs, n_node_slots,
                         S[idx[6 * a + 3 + r], idx[6 * a + 3 + c]] += ck * (ah[r, c] + hp[r, c])
 
     # ---- mass elements: inertial and quadratic velocity forces --------------------------
-    for m in range(me_nn.shape[0]):
-        nn = me_nn[m]
-        k = me_k[m]
+    for m in range(masses.n_nodes.shape[0]):
+        nn = masses.n_nodes[m]
+        k = masses.n_modes[m]
         D = 6 * nn + k
         nblk = 2 * nn
-        nodes = me_nodes[m]
-        nf = nodes[me_frame[m]]
-        _mmt(R[nf], me_S[m], C)
-        _slots(dofs, nodes, nn, n_node_slots, me_moff[m], k, idx)
-        Ml = me_M[m]
+        nodes = masses.nodes[m]
+        nf = nodes[masses.frame[m]]
+        _mmt(R[nf], masses.S[m], C)
+        _slots(dofs, nodes, nn, n_node_slots, masses.modal_offset[m], k, idx)
+        Ml = masses.M[m]
         for i in range(D):
             wl[i] = w[idx[i]]
             al[i] = acc[idx[i]]
@@ -372,8 +409,8 @@ def assemble(x, R, eta, w, acc, dofs, n_node_slots,
         _rot_blocks(C, t2, t1, nblk, k, False)
         for i in range(D):
             r_int[idx[i]] += t1[i]
-        fr = 6 * me_frame[m] + 3
-        if me_quad[m]:
+        fr = 6 * masses.frame[m] + 3
+        if masses.quadratic[m]:
             wf0, wf1, wf2 = wl[fr], wl[fr + 1], wl[fr + 2]
             # (w_f x w) block by block, then M_g of it
             for blk in range(nblk):
@@ -455,7 +492,7 @@ def assemble(x, R, eta, w, acc, dofs, n_node_slots,
                     for c in range(3):
                         v = Mg[r, 3 * bi] * ha[0, c] + Mg[r, 3 * bi + 1] * ha[1, c] + Mg[r, 3 * bi + 2] * ha[2, c]
                         S[idx[r], idx[fr + c]] += ck * v
-            if me_quad[m] and cc != 0.0:
+            if masses.quadratic[m] and cc != 0.0:
                 pv = np.empty(D)
                 _matvec(Mg, wl, pv, D)
                 # exact d g / d w (g is quadratic in w); T1 holds the local matrix
@@ -510,4 +547,4 @@ def assemble(x, R, eta, w, acc, dofs, n_node_slots,
                 for c in range(3):
                     S[dofs[n, r], dofs[n, 3 + c]] += ck * hF[r, c]
                     S[dofs[n, 3 + r], dofs[n, 3 + c]] += ck * hT[r, c]
-    return v_el, t_kin, p_damp
+    return Assembled(v_el, t_kin, p_damp)

@@ -2,15 +2,18 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from ffr.engine.compiled_model import CompiledModel
-from ffr.engine.generalized_alpha import advance, alpha_parameters
+from ffr.engine.generalized_alpha import (ENERGY_DISSIPATED, ENERGY_ELASTIC, ENERGY_EXTERNAL_WORK, ENERGY_KINETIC,
+                                          N_ENERGIES, N_STATS, STAT_FAILURES, StepCounters, StepSettings, StepState,
+                                          _apply_prescribed, _external_loads, _update_positions, advance,
+                                          alpha_parameters)
 from ffr.engine.kernels import assemble, body_deformation, make_work
 from ffr.engine.multibody import ModelError, MultibodySystem
 from ffr.errors import IntegrationError
-
 
 
 @dataclass
@@ -53,6 +56,33 @@ class Energies:
                 "dissipated": self.dissipated, "total": self.total}
 
 
+class EquationTerms(NamedTuple):
+    """The force vectors (ndof,) and matrices (ndof, ndof) of one evaluation (see Evaluation)."""
+
+    r_int: np.ndarray           #: M wd + g + f_int + f_damp [N, N m]
+    f_fol: np.ndarray           #: node-frame (follower) loads in inertial components [N, N m]
+    p_damp: float               #: W, power dissipated by structural damping
+    M: np.ndarray               #: mass matrix d(r_int)/d(wd)
+    Kt: np.ndarray | None       #: tangent stiffness d(r_int - f_fol)/dq (None without want_tangent)
+    Ct: np.ndarray | None       #: tangent damping and gyroscopic matrix d(r_int)/dw (None without want_tangent)
+
+
+class Evaluation(NamedTuple):
+    """The equations of motion evaluated at a simulation's current state (Simulation._evaluate)."""
+
+    elastic: float              #: J
+    kinetic: float              #: J
+    f_ext: np.ndarray           #: (ndof,) inertial applied loads [N, N m]
+    terms: EquationTerms
+
+
+class NodeMotion(NamedTuple):
+    """Inertial velocity (or acceleration) of a node: translation then rotation."""
+
+    linear: np.ndarray          #: (3,) m/s (m/s^2)
+    angular: np.ndarray         #: (3,) rad/s (rad/s^2), inertial components
+
+
 @dataclass
 class Simulation:
     """Holds the state of a model and advances it with the generalised-alpha stepper."""
@@ -76,9 +106,9 @@ class Simulation:
         self.w[m.fixed_slots] = 0.0
         self.wd = np.zeros(m.ndof)
         self.a = np.zeros(m.ndof)
-        self.energy = np.zeros(4)
+        self.energy = np.zeros(N_ENERGIES)
         self.theta = np.zeros(3)
-        self.stats = np.zeros(5, dtype=np.int64)
+        self.stats = np.zeros(N_STATS, dtype=np.int64)
         self.jac = np.zeros((m.free.size, 2 * m.bandwidth + 1))
         self.jac_age = np.array([-1], dtype=np.int64)
         self._alpha = alpha_parameters(self.settings.rho_inf)
@@ -88,17 +118,17 @@ class Simulation:
     # -- set-up -----------------------------------------------------------------------------
     def _refresh_callables(self, t: float) -> None:
         sys = self.model.system
-        ov = self.model.load_arrays[5]
+        ov = self.model.load_arrays.fn_override
         for i in self.model.callable_loads:
             ov[i] = sys.loads[i].function(t)
-        pov = self.model.presc_arrays[8]
+        pov = self.model.presc_arrays.fn_override
         for i in self.model.callable_prescribed:
             pov[i] = sys.prescribed[i].function(t)
 
-    def _evaluate(self, want_tangent: bool = False, loads: bool = True):
-        """(elastic, kinetic, f_ext, [r_int, f_fol, p_damp, M, Kt, Ct]) at the current state.
+    def _evaluate(self, want_tangent: bool = False, loads: bool = True) -> Evaluation:
+        """The equations of motion at the current state (Kt and Ct are None unless want_tangent).
 
-        r_int = M wd + g + f_int + f_damp; the matrices are formed only when want_tangent.
+        r_int = M wd + g + f_int + f_damp; loads=False leaves all applied loads out.
         """
         m = self.model
         ndof = m.ndof
@@ -110,41 +140,41 @@ class Simulation:
         f_fol = np.zeros(ndof)
         mats = []
         coefs = [(1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0)] if want_tangent else [(1.0, 0.0, 0.0)]
-        v = k = pd = 0.0
+        ev = None
         for cm, cc, ck in coefs:
             S = np.zeros((ndof, ndof))
-            v, k, pd = assemble(self.x, self.R, self.eta, self.w, self.wd, m.dofs, m.n_node_slots,
-                                *m.body_arrays, *m.mass_arrays, fl_node, fl_val, True, cm, cc, ck,
-                                r_int, f_fol, S, work)
+            ev = assemble(self.x, self.R, self.eta, self.w, self.wd, m.slots, m.body_arrays, m.mass_arrays,
+                          fl_node, fl_val, True, cm, cc, ck, r_int, f_fol, S, work)
             mats.append(S)
         while len(mats) < 3:
             mats.append(None)
-        return v, k, f_ext, [r_int, f_fol, pd] + mats
+        M, Kt, Ct = mats
+        return Evaluation(elastic=ev.elastic, kinetic=ev.kinetic, f_ext=f_ext,
+                          terms=EquationTerms(r_int=r_int, f_fol=f_fol, p_damp=ev.damping_power, M=M, Kt=Kt, Ct=Ct))
 
     def _loads_now(self):
-        from ffr.engine.generalized_alpha import _external_loads
         m = self.model
-        nl = m.load_arrays[0].shape[0]
+        nl = m.load_arrays.node.shape[0]
         f_ext = np.zeros(m.ndof)
         fl_node = np.zeros(nl, dtype=np.int64)
         fl_val = np.zeros((nl, 6))
-        nf = _external_loads(self.t, self.R, m.dofs, m.ndof, *m.load_arrays, f_ext, fl_node, fl_val)
+        nf = _external_loads(self.t, self.R, m.dofs, m.ndof, m.load_arrays, f_ext, fl_node, fl_val)
         return fl_node[:nf], fl_val[:nf], f_ext
 
     def _initial_acceleration(self) -> None:
         """Consistent start: solve M wd0 = f_ext + f_fol - g - f_int - f_damp on the free slots."""
         m = self.model
-        from ffr.engine.generalized_alpha import _apply_prescribed
         x1, R1 = self.x.copy(), self.R.copy()
-        _apply_prescribed(self.t, x1, R1, self.w, self.wd, m.dofs, *m.presc_arrays)
+        _apply_prescribed(self.t, x1, R1, self.w, self.wd, m.dofs, m.presc_arrays)
         self.x, self.R = x1, R1
         saved = self.wd.copy()
         fr = m.free
         # r_int(wd) is affine in wd: r_int(wd) = M wd + rest, so rest = r_int(wd_presc only)
         self.wd[fr] = 0.0
-        v, k, f_ext, (r_int, f_fol, _, M, _, _) = self._evaluate()
+        ev = self._evaluate()
         self.wd[:] = saved
-        rhs = f_ext + f_fol - r_int
+        rhs = ev.f_ext + ev.terms.f_fol - ev.terms.r_int
+        M = ev.terms.M
         if fr.size:
             Mff = M[np.ix_(fr, fr)]
             try:
@@ -153,8 +183,10 @@ class Simulation:
                 raise ModelError("the mass matrix is singular on the free coordinates: a free node "
                                  "has no mass or inertia (give it a point mass or a rigid body)") from exc
         self.a[:] = self.wd
-        self.energy[:] = [k, v, 0.0, 0.0]
-        self.initial_total = k + v
+        self.energy[:] = 0.0
+        self.energy[ENERGY_KINETIC] = ev.kinetic
+        self.energy[ENERGY_ELASTIC] = ev.elastic
+        self.initial_total = ev.kinetic + ev.elastic
 
     def solve_static(self, tol: float = 1e-12, max_iter: int = 50) -> int:
         """Static equilibrium under the loads at the current time (Newton on the free coordinates).
@@ -163,23 +195,21 @@ class Simulation:
         analytic tangent. Returns the number of iterations; raises IntegrationError if the largest
         coordinate increment does not fall below `tol` (m or rad).
         """
-        from ffr.engine.generalized_alpha import _update_positions
-
         m = self.model
         self.w[:] = 0.0
         self.wd[:] = 0.0
         fr = m.free
         for it in range(1, max_iter + 1):
-            _, _, f_ext, (r_int, f_fol, _, _, Kt, _) = self._evaluate(True)
-            r = r_int - f_ext - f_fol
+            ev = self._evaluate(True)
+            Kt = ev.terms.Kt
+            r = ev.terms.r_int - ev.f_ext - ev.terms.f_fol
             dq = np.zeros(m.ndof)
             dq[fr] = np.linalg.solve(Kt[np.ix_(fr, fr)], -r[fr])
             x1, R1, eta1 = self.x.copy(), self.R.copy(), self.eta.copy()
             _update_positions(self.x, self.R, self.eta, dq, 1.0, m.dofs, m.n_node_slots, x1, R1, eta1)
             self.x, self.R, self.eta = x1, R1, eta1
             if np.max(np.abs(dq)) < tol:
-                _, v, *_ = self._evaluate()
-                self.energy[1] = v
+                self.energy[ENERGY_ELASTIC] = self._evaluate().kinetic
                 return it
         raise IntegrationError(f"static equilibrium not reached in {max_iter} Newton iterations")
 
@@ -188,25 +218,33 @@ class Simulation:
         """Advance by nsteps fixed steps."""
         m = self.model
         s = self.settings
-        am, af, beta, gamma = self._alpha
         if m.callable_loads or m.callable_prescribed:
             for _ in range(nsteps):
                 self._refresh_callables(self.t + s.dt)
-                self._advance(1, am, af, beta, gamma)
+                self._advance(1)
         else:
-            self._advance(nsteps, am, af, beta, gamma)
+            self._advance(nsteps)
 
-    def _advance(self, nsteps, am, af, beta, gamma) -> None:
+    def step_settings(self) -> StepSettings:
+        """The integrator settings as the compiled stepper reads them."""
+        s = self.settings
+        alpha = self._alpha
+        return StepSettings(h=float(s.dt), alpha_m=alpha.alpha_m, alpha_f=alpha.alpha_f, beta=alpha.beta,
+                            gamma=alpha.gamma, tol=float(s.tol), max_iter=int(s.max_iter),
+                            jacobian_every=int(s.jacobian_every), track_node=int(self.track_node))
+
+    def step_state(self) -> StepState:
+        """The state arrays the compiled stepper updates in place (the simulation's own arrays)."""
+        return StepState(x=self.x, R=self.R, eta=self.eta, w=self.w, wd=self.wd, a=self.a, energy=self.energy,
+                         theta=self.theta, jac=self.jac, jac_age=self.jac_age, stats=self.stats)
+
+    def _advance(self, nsteps: int) -> None:
         m = self.model
         s = self.settings
-        fails = self.stats[3]
-        self.t = advance(int(nsteps), self.t, s.dt, am, af, beta, gamma, s.tol, int(s.max_iter),
-                         int(s.jacobian_every), self.x, self.R, self.eta, self.w, self.wd, self.a,
-                         self.energy, self.theta, int(self.track_node), self.jac, self.jac_age,
-                         m.band_order, int(m.bandwidth),
-                         m.dofs, m.n_node_slots, m.free, *m.body_arrays, *m.mass_arrays,
-                         *m.load_arrays, *m.presc_arrays, m.presc_slots, self.stats, m.DM, m.NM)
-        if self.stats[3] > fails:
+        fails = self.stats[STAT_FAILURES]
+        self.t = advance(int(nsteps), self.t, self.step_settings(), self.step_state(), m.slots, m.body_arrays,
+                         m.mass_arrays, m.load_arrays, m.presc_arrays)
+        if self.stats[STAT_FAILURES] > fails:
             raise IntegrationError(
                 f"Newton iterations did not converge within {s.max_iter} iterations near t={self.t:.6f} s "
                 f"(dt={s.dt}); reduce 'dt' or check the model")
@@ -220,29 +258,32 @@ class Simulation:
 
     # -- outputs ----------------------------------------------------------------------------
     def energies(self) -> Energies:
-        return Energies(*[float(v) for v in self.energy])
+        e = self.energy
+        return Energies(kinetic=float(e[ENERGY_KINETIC]), elastic=float(e[ENERGY_ELASTIC]),
+                        external_work=float(e[ENERGY_EXTERNAL_WORK]), dissipated=float(e[ENERGY_DISSIPATED]))
 
-    def node_velocity(self, node: int) -> tuple[np.ndarray, np.ndarray]:
-        d = self.model.dofs[node]
-        return self.w[d[:3]].copy(), self.w[d[3:]].copy()
+    def counters(self) -> StepCounters:
+        """Steps, Newton iterations, failures and matrix builds since the simulation was made."""
+        return StepCounters.of(self.stats)
 
-    def node_acceleration(self, node: int) -> tuple[np.ndarray, np.ndarray]:
+    def node_velocity(self, node: int) -> NodeMotion:
         d = self.model.dofs[node]
-        return self.wd[d[:3]].copy(), self.wd[d[3:]].copy()
+        return NodeMotion(linear=self.w[d[:3]].copy(), angular=self.w[d[3:]].copy())
+
+    def node_acceleration(self, node: int) -> NodeMotion:
+        d = self.model.dofs[node]
+        return NodeMotion(linear=self.wd[d[:3]].copy(), angular=self.wd[d[3:]].copy())
 
     def body_deformations(self, body: int) -> np.ndarray:
         """Local deformation vector e_b of a superelement (interface blocks then modes)."""
-        m = self.model
-        eb = m.body_arrays
-        e, _ = body_deformation(self.x, self.R, self.eta, eb[0][body], eb[1][body], eb[2][body],
-                                eb[3][body], eb[4][body], eb[7][body], eb[8][body])
-        return e
+        eb = self.model.body_arrays
+        return body_deformation(self.x, self.R, self.eta, eb.nodes[body], eb.n_nodes[body], eb.frame[body],
+                                eb.X[body], eb.S[body], eb.modal_offset[body], eb.n_modes[body]).e
 
     def angular_momentum(self, about=np.zeros(3)) -> np.ndarray:
         """Inertial angular momentum of all mass elements about a point (for conservation tests)."""
         m = self.model
-        _, _, _, (_, _, _, M, _, _) = self._evaluate()
-        p = M @ self.w
+        p = self._evaluate().terms.M @ self.w
         H = np.zeros(3)
         seen: set[int] = set()
         for n in range(m.n_nodes):
@@ -279,9 +320,10 @@ def linearised_frequencies_hz(sim: Simulation, drop_below_hz: float = -1.0) -> n
     sim.w[:] = 0.0
     sim.wd[:] = 0.0
     try:
-        _, _, _, (_, _, _, M, Kt, _) = sim._evaluate(True, loads=False)
+        terms = sim._evaluate(True, loads=False).terms
     finally:
         sim.w[:], sim.wd[:] = saved
+    M, Kt = terms.M, terms.Kt
     fr = sim.model.free
     K = Kt[np.ix_(fr, fr)]
     K = 0.5 * (K + K.T)

@@ -16,7 +16,7 @@ Kinds (value f, with f' and f'' available to the stepper):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -30,6 +30,11 @@ KIND_SMOOTH_STEP = 4
 KIND_PULSE = 5
 KIND_CALLABLE = -1
 
+# Positions in the (f, f', f'') rows the compiled evaluator returns and the override arrays hold.
+VALUE = 0
+RATE = 1
+ACCELERATION = 2
+
 KINDS = {
     "constant": (KIND_CONSTANT, ("value",)),
     "constant_rate": (KIND_CONSTANT_RATE, ("offset", "rate")),
@@ -39,6 +44,14 @@ KINDS = {
     "pulse": (KIND_PULSE, ("amplitude", "t0", "duration")),
 }
 
+
+
+class TimeValue(NamedTuple):
+    """A time function and its first two time derivatives at one instant."""
+
+    value: float          #: f(t)
+    rate: float           #: f'(t), per second
+    acceleration: float   #: f''(t), per second squared
 
 
 @dataclass
@@ -110,54 +123,57 @@ class TimeFunction:
             par[i] = float(self.params.get(name, 0.0))
         return code, par
 
-    def __call__(self, t: float) -> tuple[float, float, float]:
+    def __call__(self, t: float) -> TimeValue:
         """(f, f', f'') at time t."""
         if self.kind == "callable":
             h = 1e-5
             f0 = float(self.function(t))
             fp = float(self.function(t + h))
             fm = float(self.function(t - h))
-            return f0, (fp - fm) / (2 * h), (fp - 2 * f0 + fm) / (h * h)
+            return TimeValue(f0, (fp - fm) / (2 * h), (fp - 2 * f0 + fm) / (h * h))
         code, par = self.row()
         out = evaluate(code, par, t)
-        return float(out[0]), float(out[1]), float(out[2])
+        return TimeValue(float(out[VALUE]), float(out[RATE]), float(out[ACCELERATION]))
 
 
 @njit(cache=True)
 def evaluate(kind, p, t):
-    """Value, first and second time derivative of a built-in time function at time t."""
+    """(f, f', f'') of a built-in time function at time t, indexed by VALUE, RATE, ACCELERATION.
+
+    p is the kind's parameter row, in the order of its names in KINDS.
+    """
     out = np.zeros(3)
     if kind == KIND_CONSTANT:
-        out[0] = p[0]
+        out[VALUE] = p[0]
     elif kind == KIND_CONSTANT_RATE:
-        out[0] = p[0] + p[1] * t
-        out[1] = p[1]
+        out[VALUE] = p[0] + p[1] * t
+        out[RATE] = p[1]
     elif kind == KIND_SMOOTH_RAMP:
         rate, tr = p[1], p[2]
         if t < tr:
             w = 2.0 * np.pi / tr
-            out[0] = p[0] + rate / tr * (0.5 * t * t + (np.cos(w * t) - 1.0) / (w * w))
-            out[1] = rate / tr * (t - np.sin(w * t) / w)
-            out[2] = rate / tr * (1.0 - np.cos(w * t))
+            out[VALUE] = p[0] + rate / tr * (0.5 * t * t + (np.cos(w * t) - 1.0) / (w * w))
+            out[RATE] = rate / tr * (t - np.sin(w * t) / w)
+            out[ACCELERATION] = rate / tr * (1.0 - np.cos(w * t))
         else:
-            out[0] = p[0] + rate * (0.5 * tr + (t - tr))
-            out[1] = rate
+            out[VALUE] = p[0] + rate * (0.5 * tr + (t - tr))
+            out[RATE] = rate
     elif kind == KIND_SINUSOID:
-        out[0] = p[0] + p[1] * np.sin(p[2] * t + p[3])
-        out[1] = p[1] * p[2] * np.cos(p[2] * t + p[3])
-        out[2] = -p[1] * p[2] * p[2] * np.sin(p[2] * t + p[3])
+        out[VALUE] = p[0] + p[1] * np.sin(p[2] * t + p[3])
+        out[RATE] = p[1] * p[2] * np.cos(p[2] * t + p[3])
+        out[ACCELERATION] = -p[1] * p[2] * p[2] * np.sin(p[2] * t + p[3])
     elif kind == KIND_SMOOTH_STEP:
         a, b, t0, t1 = p[0], p[1], p[2], p[3]
         if t <= t0:
-            out[0] = a
+            out[VALUE] = a
         elif t >= t1:
-            out[0] = b
+            out[VALUE] = b
         else:
             s = (t - t0) / (t1 - t0)
-            out[0] = a + (b - a) * s * s * (3.0 - 2.0 * s)
-            out[1] = (b - a) * 6.0 * s * (1.0 - s) / (t1 - t0)
-            out[2] = (b - a) * (6.0 - 12.0 * s) / ((t1 - t0) * (t1 - t0))
+            out[VALUE] = a + (b - a) * s * s * (3.0 - 2.0 * s)
+            out[RATE] = (b - a) * 6.0 * s * (1.0 - s) / (t1 - t0)
+            out[ACCELERATION] = (b - a) * (6.0 - 12.0 * s) / ((t1 - t0) * (t1 - t0))
     elif kind == KIND_PULSE:
         if p[1] <= t < p[1] + p[2]:
-            out[0] = p[0]
+            out[VALUE] = p[0]
     return out

@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -110,7 +111,22 @@ class RunSummary:
         return dict(self.__dict__)
 
 
-def energy_drift(arrays: dict[str, np.ndarray]) -> tuple[float, float, float]:
+class EnergyDrift(NamedTuple):
+    """How far a recorded run's total energy moved from its start."""
+
+    absolute: float   #: J, max |total(t) - total(0)|
+    relative: float   #: absolute / scale (0 when the scale is 0)
+    scale: float      #: J, the largest kinetic + elastic + |external work| + |dissipated| seen
+
+
+class RecordedRun(NamedTuple):
+    """What run_recorded returns: the samples and the summary of the run."""
+
+    recorder: TrajectoryRecorder
+    summary: RunSummary
+
+
+def energy_drift(arrays: dict[str, np.ndarray]) -> EnergyDrift:
     """(max |total(t) - total(0)|, that over the energy scale, the scale) of a recorded run.
 
     The scale is the largest kinetic + elastic + |external work| + |dissipated| seen, so the
@@ -118,15 +134,15 @@ def energy_drift(arrays: dict[str, np.ndarray]) -> tuple[float, float, float]:
     """
     total = arrays["total"]
     if total.size == 0:
-        return 0.0, 0.0, 0.0
+        return EnergyDrift(0.0, 0.0, 0.0)
     drift = float(np.max(np.abs(total - total[0])))
     scale = float(np.max(np.abs(arrays["kinetic"]) + np.abs(arrays["elastic"])
                          + np.abs(arrays["external_work"]) + np.abs(arrays["dissipated"])))
-    return drift, (drift / scale if scale > 0 else 0.0), scale
+    return EnergyDrift(absolute=drift, relative=(drift / scale if scale > 0 else 0.0), scale=scale)
 
 
 def run_recorded(sim: Simulation, t_end: float, record_every: int = 10,
-                 progress: bool = True) -> tuple[TrajectoryRecorder, RunSummary]:
+                 progress: bool = True) -> RecordedRun:
     """Advance `sim` to `t_end`, sampling every `record_every` steps (and at the start and end).
 
     The stepper is called once per sample interval (`sim.step(record_every)`), not per step.
@@ -137,8 +153,8 @@ def run_recorded(sim: Simulation, t_end: float, record_every: int = 10,
     n_total = max(int(round((t_end - sim.t) / sim.settings.dt)), 0)
     rec = TrajectoryRecorder(sim)
     rec.record()
-    start_stats = sim.stats.copy()
-    start = time.perf_counter()
+    start = sim.counters()
+    wall_start = time.perf_counter()
     done = 0
     with DeferredProgress(n_total, enabled=progress) as bar:
         while done < n_total:
@@ -147,15 +163,16 @@ def run_recorded(sim: Simulation, t_end: float, record_every: int = 10,
             done += n
             rec.record()
             bar.update(n)
-    wall = time.perf_counter() - start
-    stats = sim.stats - start_stats
+    wall = time.perf_counter() - wall_start
+    end = sim.counters()
     arrays = rec.arrays()
-    drift, rel, scale = energy_drift(arrays)
-    steps = int(stats[0])
+    drift = energy_drift(arrays)
+    steps = end.steps - start.steps
+    iterations = end.newton_iterations - start.newton_iterations
     summary = RunSummary(
-        steps=steps, samples=len(rec), wall_time_s=wall, newton_iterations=int(stats[1]),
-        newton_mean_per_step=float(stats[1]) / steps if steps else 0.0,
-        newton_max_per_step=int(sim.stats[2]), newton_failures=int(stats[3]),
+        steps=steps, samples=len(rec), wall_time_s=wall, newton_iterations=iterations,
+        newton_mean_per_step=float(iterations) / steps if steps else 0.0,
+        newton_max_per_step=end.newton_max_per_step, newton_failures=end.failures - start.failures,
         initial_total_energy=float(arrays["total"][0]), final_total_energy=float(arrays["total"][-1]),
-        energy_drift_abs=drift, energy_drift_rel=rel, energy_scale=scale)
-    return rec, summary
+        energy_drift_abs=drift.absolute, energy_drift_rel=drift.relative, energy_scale=drift.scale)
+    return RecordedRun(recorder=rec, summary=summary)

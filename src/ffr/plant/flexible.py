@@ -22,7 +22,7 @@ class FlexiblePlant:
         self.model: SatelliteModel = build(spec)
         self.settings = settings or IntegratorSettings()
         self.sim = Simulation(self.model.system.compile(), self.settings, track_node=self.model.hub_node)
-        self._torque_row = self.sim.model.load_arrays[2][self.model.control_load]
+        self._torque_row = self.sim.model.load_arrays.vector[self.model.control_load]
         sys = self.model.system
         self._tip0 = {name: sys.nodes[n].position.copy() for name, n in self.model.panel_tip_nodes.items()}
 
@@ -33,8 +33,8 @@ class FlexiblePlant:
     def hub_state(self) -> HubState:
         hub = self.model.hub_node
         R = self.sim.R[hub]
-        _, w_N = self.sim.node_velocity(hub)
-        _, wd_N = self.sim.node_acceleration(hub)
+        w_N = self.sim.node_velocity(hub).angular
+        wd_N = self.sim.node_acceleration(hub).angular
         # d/dt (R^T w) = R^T dw/dt - R^T hat(w) w = R^T dw/dt: body-frame rate and acceleration
         return HubState(t=float(self.sim.t), q_BN=quat_from_rotation_matrix(R), omega_BN_B=R.T @ w_N,
                         omega_dot_BN_B=R.T @ wd_N, theta_pseudo=self.sim.theta.copy())
@@ -67,4 +67,4 @@ class FlexiblePlant:
         return {name: self.sim.x[n].copy() for name, n in self.model.panel_tip_nodes.items()}
 
     def tip_velocities(self) -> dict[str, np.ndarray]:
-        return {name: self.sim.node_velocity(n)[0] for name, n in self.model.panel_tip_nodes.items()}
+        return {name: self.sim.node_velocity(n).linear for name, n in self.model.panel_tip_nodes.items()}

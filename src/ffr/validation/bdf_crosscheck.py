@@ -53,13 +53,13 @@ def integrate(sim: Simulation, t_end: float, method: str = "BDF", rtol: float = 
         sim.R = np.array([_matrix_from_quat(qq) for qq in q])
         sim.eta = eta.copy()
         wd = np.zeros(ndof)
-        _apply_prescribed(t, sim.x, sim.R, w, wd, m.dofs, *m.presc_arrays)
+        _apply_prescribed(t, sim.x, sim.R, w, wd, m.dofs, m.presc_arrays)
         w[m.fixed_slots] = 0.0
         sim.w = w
         sim.wd = wd
-        _, _, f_ext, (r_int, f_fol, _, M, _, _) = sim._evaluate()
-        rhs_f = (f_ext + f_fol - r_int)[fr]
-        wd[fr] = np.linalg.solve(M[np.ix_(fr, fr)], rhs_f)
+        ev = sim._evaluate()
+        rhs_f = (ev.f_ext + ev.terms.f_fol - ev.terms.r_int)[fr]
+        wd[fr] = np.linalg.solve(ev.terms.M[np.ix_(fr, fr)], rhs_f)
         dy = np.zeros_like(y)
         dx = dy[:3 * nn].reshape(nn, 3)
         dq = dy[3 * nn:7 * nn].reshape(nn, 4)

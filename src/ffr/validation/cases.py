@@ -158,9 +158,9 @@ def rigid_invariance(plots: Path | None, quick: bool) -> list[CaseResult]:
         sim.x = pts @ Q.T + shift
         sim.R = np.array([Q for _ in pts])
         x_max = max(x_max, float(np.max(np.abs(sim.x))))
-        v, _, _, (r_int, *_rest) = sim._evaluate()
-        worst_v = max(worst_v, abs(v))
-        worst_f = max(worst_f, float(np.max(np.abs(r_int))))
+        ev = sim._evaluate()
+        worst_v = max(worst_v, abs(ev.elastic))
+        worst_f = max(worst_f, float(np.max(np.abs(ev.terms.r_int))))
     # round-off bound: coordinates known to eps |x|, amplified by the largest stiffness entry
     tol_f = 10.0 * np.finfo(float).eps * x_max * k_max
     return [CaseResult("rigid_invariance", "max |elastic force| under rigid motion [N]", worst_f, 0.0, worst_f,
@@ -371,7 +371,7 @@ def spherical_beam(plots: Path | None, quick: bool) -> list[CaseResult]:
     while sim.t < t_end - 1e-9:
         sim.step(20)
         xt = sim.x[tip]
-        vt = sim.node_velocity(tip)[0]
+        vt = sim.node_velocity(tip).linear
         rate = float(np.cross(xt, vt)[2] / (xt[0] ** 2 + xt[1] ** 2))
         e = sim.energies()
         rec.append((sim.t, rate, e.kinetic, e.elastic, e.external_work, e.total - E0))
@@ -535,7 +535,7 @@ def bdf_cross_check(plots: Path | None, quick: bool) -> list[CaseResult]:
     bdf = Simulation(sat.system.compile())
     bdf_crosscheck.integrate(bdf, t_end, rtol=1e-9, atol=1e-12)
     tip = sat.panel_tip_nodes["chaser_panel"]
-    w_ga, w_bdf = ga.node_velocity(0)[1], bdf.node_velocity(0)[1]
+    w_ga, w_bdf = ga.node_velocity(0).angular, bdf.node_velocity(0).angular
     d_ga = ga.R[0].T @ ga.x[tip] - sat.system.nodes[tip].position
     d_bdf = bdf.R[0].T @ bdf.x[tip] - sat.system.nodes[tip].position
     e_w = float(np.linalg.norm(w_ga - w_bdf) / np.linalg.norm(w_bdf))
