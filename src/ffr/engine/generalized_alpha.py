@@ -31,6 +31,7 @@ import numpy as np
 from numba import njit
 
 from ffr.engine.banded import band_factor, band_solve
+from ffr.engine.compiled_model import BodyArrays, LoadArrays, MassArrays, PrescribedArrays, SlotLayout
 from ffr.engine.kernels import assemble, make_work
 from ffr.geometry.rotations import expm_so3
 from ffr.engine.time_functions import ACCELERATION, RATE, VALUE, evaluate
@@ -347,3 +348,17 @@ def advance(nsteps, t, settings, state, slots, bodies, masses, loads, prescribed
         t = t1
         stats[STAT_STEPS] += 1
     return t
+
+
+@njit(cache=True)
+def advance_fields(nsteps, t, settings, state, slots, bodies, masses, loads, prescribed):
+    """`advance` with each structure given as the plain tuple of its fields, ``tuple(structure)``.
+
+    The same computation (the NamedTuples are rebuilt inside the compiled code, at no cost);
+    only the call from Python is cheaper. numba's dispatcher types a plain tuple of arrays several
+    times faster than a NamedTuple (about 0.25 against 1.5 us per structure), and the closed loop
+    calls the stepper once per control tick of 10 steps, so typing seven NamedTuples per call
+    would cost about 8 % of the chaser's stepping time (measured; see docs/engine.md).
+    """
+    return advance(nsteps, t, StepSettings(*settings), StepState(*state), SlotLayout(*slots), BodyArrays(*bodies),
+                   MassArrays(*masses), LoadArrays(*loads), PrescribedArrays(*prescribed))

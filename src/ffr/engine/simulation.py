@@ -9,7 +9,7 @@ import numpy as np
 from ffr.engine.compiled_model import CompiledModel
 from ffr.engine.generalized_alpha import (ENERGY_DISSIPATED, ENERGY_ELASTIC, ENERGY_EXTERNAL_WORK, ENERGY_KINETIC,
                                           N_ENERGIES, N_STATS, STAT_FAILURES, StepCounters, StepSettings, StepState,
-                                          _apply_prescribed, _external_loads, _update_positions, advance,
+                                          _apply_prescribed, _external_loads, _update_positions, advance_fields,
                                           alpha_parameters)
 from ffr.engine.kernels import assemble, body_deformation, make_work
 from ffr.engine.multibody import ModelError, MultibodySystem
@@ -112,6 +112,9 @@ class Simulation:
         self.jac = np.zeros((m.free.size, 2 * m.bandwidth + 1))
         self.jac_age = np.array([-1], dtype=np.int64)
         self._alpha = alpha_parameters(self.settings.rho_inf)
+        # the model's structures as the plain tuples advance_fields takes (cheap to pass each call)
+        self._model_fields = tuple(tuple(a) for a in (m.slots, m.body_arrays, m.mass_arrays, m.load_arrays,
+                                                      m.presc_arrays))
         self._refresh_callables(0.0)
         self._initial_acceleration()
 
@@ -239,11 +242,11 @@ class Simulation:
                          theta=self.theta, jac=self.jac, jac_age=self.jac_age, stats=self.stats)
 
     def _advance(self, nsteps: int) -> None:
-        m = self.model
         s = self.settings
         fails = self.stats[STAT_FAILURES]
-        self.t = advance(int(nsteps), self.t, self.step_settings(), self.step_state(), m.slots, m.body_arrays,
-                         m.mass_arrays, m.load_arrays, m.presc_arrays)
+        # generalized_alpha.advance on (step_settings(), step_state(), m.slots, m.body_arrays, ...)
+        self.t = advance_fields(int(nsteps), self.t, tuple(self.step_settings()), tuple(self.step_state()),
+                                *self._model_fields)
         if self.stats[STAT_FAILURES] > fails:
             raise IntegrationError(
                 f"Newton iterations did not converge within {s.max_iter} iterations near t={self.t:.6f} s "
