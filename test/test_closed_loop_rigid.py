@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from ffr.geometry.attitude import quat_from_rotation_vector
-from ffr.loop.closed_loop import ClosedLoopError, SettlingCriterion, TimeSeries, run_closed_loop, summarise
+from ffr.loop.closed_loop import ClosedLoopError, SettlingCriterion, run_closed_loop, summarise
+from ffr.loop.timeseries import TimeSeries
 from ffr.scenario.factory import GAIN_PRESETS, J_CHASER, J_STACK, build_control_system, design_gains
 from ffr.gnc.guidance import DetumblingGuidance, SynchronisationGuidance
 from ffr.gnc.laws.indi import INDIController

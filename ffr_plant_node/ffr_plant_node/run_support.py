@@ -146,38 +146,26 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
             j += 1
         applied[row] = current
 
+    # the one builder of the batch runner's series (ffr.loop.timeseries), so both derive alike
+    from ffr.loop.timeseries import TimeSeriesBuilder
+
     n = len(ticks)
-    hub = [contract.hub_state_from_msg(states[k]) for k in ticks]
-    ref = [contract.reference_from_msg(refs[k]) for k in ticks]
-    if status:
-        command = np.array([contract.array3(status[k].torque_unsaturated_b) if k in status else applied[i]
-                            for i, k in enumerate(ticks)])
-        saturated = np.array([list(status[k].saturated) if k in status else [False] * 3 for k in ticks], dtype=bool)
-        mode = np.array([str(status[k].mode) if k in status else '' for k in ticks], dtype=str)
-    else:
-        command = applied.copy()
-        saturated = np.zeros((n, 3), dtype=bool)
-        mode = np.array(['external'] * n, dtype=str)
-    energy_series: dict[str, np.ndarray] = {}
-    if energies:
-        for name in ('kinetic', 'elastic', 'external_work', 'total'):
-            energy_series[name] = np.array([getattr(energies[k], name) if k in energies else np.nan for k in ticks])
-    tips: dict[str, np.ndarray] = {}
+    builder = TimeSeriesBuilder(control_dt)
     for row, k in enumerate(ticks):
-        for panel in (panels[k].panels if k in panels else []):
-            tips.setdefault(panel.name, np.full((n, 3), np.nan))[row] = contract.array3(panel.tip_deflection_b)
-    series = TimeSeries(
-        t=np.array([_stamp_ns(states[k]) / contract.NS_PER_S for k in ticks]),
-        omega=np.array([s.omega_BN_B for s in hub]).reshape(n, 3),
-        theta=np.array([s.theta_pseudo for s in hub]).reshape(n, 3),
-        q=np.array([s.q_BN for s in hub]).reshape(n, 4),
-        omega_ref=np.array([r.omega_RN_R for r in ref]).reshape(n, 3),
-        theta_ref=np.array([r.theta_R for r in ref]).reshape(n, 3),
-        q_ref=np.array([r.q_RN for r in ref]).reshape(n, 4),
-        attitude_error=np.array([attitude_error_vector(s.q_BN, r.q_RN) for s, r in zip(hub, ref)]).reshape(n, 3),
-        torque_cmd=command.reshape(n, 3), torque_applied=applied, saturated=saturated, mode=mode,
-        phase=np.array([r.phase for r in ref], dtype=str), energies=energy_series, tip_deflections=tips,
-        control_dt=float(control_dt))
+        if not status:
+            command, saturated, mode = applied[row].copy(), np.zeros(3, dtype=bool), 'external'
+        elif k in status:
+            command = contract.array3(status[k].torque_unsaturated_b)
+            saturated, mode = np.array(list(status[k].saturated), dtype=bool), str(status[k].mode)
+        else:
+            command, saturated, mode = applied[row], np.zeros(3, dtype=bool), ''
+        energy = ({name: getattr(energies[k], name) for name in ('kinetic', 'elastic', 'external_work', 'total')}
+                  if k in energies else None)
+        tips = ({panel.name: contract.array3(panel.tip_deflection_b) for panel in panels[k].panels}
+                if k in panels else None)
+        builder.append(_stamp_ns(states[k]) / contract.NS_PER_S, contract.hub_state_from_msg(states[k]),
+                       contract.reference_from_msg(refs[k]), command, applied[row], saturated, mode, energy, tips)
+    series = builder.build()
     gaps = [b for a, b in zip(ticks, ticks[1:]) if b != a + 1]
     record = {'truth_topic': topics[truth], 'ticks': n, 'first_tick': ticks[0], 'last_tick': ticks[-1],
               'tick_gaps': gaps,

@@ -29,8 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from ffr.geometry.attitude import attitude_error_vector
-from ffr.loop.closed_loop import TimeSeries, run_closed_loop, summarise
+from ffr.loop.closed_loop import run_closed_loop, summarise
+from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 from ffr.gnc.guidance import Guidance, Reference
 from ffr.plant.interface import HubState, Plant
 from ffr.models.satellites import inertia_warnings
@@ -145,30 +145,26 @@ class _LoggedSaturation:
 def _series_from_log(log: _TickLog, control_dt: float, wall: float) -> TimeSeries:
     """A TimeSeries of the ticks that completed (every step of the loop ran for them)."""
     n = min(len(log.states), len(log.refs), len(log.applied), len(log.energies), len(log.tips))
-    states, refs = log.states[:n], log.refs[:n]
-    energies = {name: np.array([e[name] for e in log.energies[:n]]) for name in (log.energies[0] if n else {})}
-    tips = {name: np.array([t[name] for t in log.tips[:n]]) for name in (log.tips[0] if n else {})}
-    return TimeSeries(
-        t=np.array([s.t for s in states]),
-        omega=np.array([s.omega_BN_B for s in states]).reshape(n, 3),
-        theta=np.array([s.theta_pseudo for s in states]).reshape(n, 3),
-        q=np.array([s.q_BN for s in states]).reshape(n, 4),
-        omega_ref=np.array([r.omega_RN_R for r in refs]).reshape(n, 3),
-        theta_ref=np.array([r.theta_R for r in refs]).reshape(n, 3),
-        q_ref=np.array([r.q_RN for r in refs]).reshape(n, 4),
-        attitude_error=np.array([attitude_error_vector(s.q_BN, r.q_RN) for s, r in zip(states, refs)]).reshape(n, 3),
-        torque_cmd=np.array(log.commands[:n]).reshape(n, 3),
-        torque_applied=np.array(log.applied[:n]).reshape(n, 3),
-        saturated=np.array(log.masks[:n], dtype=bool).reshape(n, 3),
-        mode=np.array(log.modes[:n], dtype=str),
-        phase=np.array([r.phase for r in refs], dtype=str),
-        energies=energies, tip_deflections=tips, control_dt=float(control_dt), wall_time_s=wall,
-    )
+    record = TimeSeriesBuilder(control_dt)
+    for k in range(n):
+        state = log.states[k]
+        record.append(state.t, state, log.refs[k], log.commands[k], log.applied[k], log.masks[k], log.modes[k],
+                      log.energies[k], log.tips[k])
+    return record.build(wall_time_s=wall)
 
 
 @dataclass
 class RunResult:
-    """One finished (or stopped) run: its series and its summary (which holds the inertia report)."""
+    """One finished (or stopped) closed-loop run: what it recorded and how it went.
+
+    ``series`` holds every control tick that completed (``ffr.loop.timeseries.TimeSeries``).
+    ``summary`` is what ``summary.json`` holds: the ``SUMMARY_KEYS`` of
+    ``ffr.loop.closed_loop.summarise`` plus ``note``, ``stopped_early``, ``failure`` ("",
+    "diverged", "integration_failed"; a ROS run also "fault_stop"), ``stop_time_s`` (stopped
+    runs), ``switch_time_s``, ``peak_rate_deg_s``, ``safety_clip_ticks``, the ``scenario_keys``,
+    ``inertia_report`` and ``warnings``; a batch run adds ``build_wall_time_s``, a ROS run
+    ``ros``, ``bag`` and ``bag_record``; ``scenario`` and ``files`` once named and written.
+    """
 
     series: TimeSeries
     summary: dict[str, Any]

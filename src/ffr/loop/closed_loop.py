@@ -3,18 +3,17 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
-from ffr.geometry.attitude import attitude_error_vector
 from ffr.gnc.guidance import Guidance, Reference
 from ffr.plant.interface import HubState, Plant
 from ffr.gnc.saturation import Saturation
 from ffr.plant.sensors import SensorModel
 from ffr.errors import ClosedLoopError
-
+from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 
 
 class AttitudeController(Protocol):
@@ -48,29 +47,6 @@ class SettlingCriterion:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0.0):
                 raise ClosedLoopError(f"{name} must be a finite positive number; got {value!r}")
-
-
-@dataclass
-class TimeSeries:
-    """One closed-loop run, sampled at every control tick (true plant states, SI units)."""
-
-    t: np.ndarray                 # (N,) s
-    omega: np.ndarray             # (N, 3) rad/s, true body rates
-    theta: np.ndarray             # (N, 3) rad, true pseudo Euler angles
-    q: np.ndarray                 # (N, 4) scalar-last, true attitude
-    omega_ref: np.ndarray         # (N, 3) rad/s
-    theta_ref: np.ndarray         # (N, 3) rad (NaN where there is no angle reference)
-    q_ref: np.ndarray             # (N, 4)
-    attitude_error: np.ndarray    # (N, 3) rad, small-angle error of q against q_ref
-    torque_cmd: np.ndarray        # (N, 3) N m, before saturation
-    torque_applied: np.ndarray    # (N, 3) N m, held over the following control period
-    saturated: np.ndarray         # (N, 3) bool
-    mode: np.ndarray              # (N,) str, controller mode at each tick
-    phase: np.ndarray             # (N,) str, guidance phase at each tick
-    energies: dict[str, np.ndarray] = field(default_factory=dict)         # name -> (N,) J
-    tip_deflections: dict[str, np.ndarray] = field(default_factory=dict)  # panel -> (N, 3) m
-    control_dt: float = 0.01      # s
-    wall_time_s: float = 0.0      # s
 
 
 def _tick_count(t_end: float, control_dt: float) -> int:
@@ -112,20 +88,8 @@ def run_closed_loop(
     controller.reset()
     sensor.reset()
     t0 = float(plant.hub_state().t)
-
-    out = {
-        name: np.empty((n, width))
-        for name, width in (
-            ("omega", 3), ("theta", 3), ("q", 4), ("omega_ref", 3), ("theta_ref", 3), ("q_ref", 4),
-            ("attitude_error", 3), ("torque_cmd", 3), ("torque_applied", 3),
-        )
-    }
-    saturated = np.zeros((n, 3), dtype=bool)
-    modes = np.empty(n, dtype=object)
-    phases = np.empty(n, dtype=object)
-    energies: dict[str, np.ndarray] = {}
-    tips: dict[str, np.ndarray] = {}
     t_axis = t0 + control_dt * np.arange(n)
+    record = TimeSeriesBuilder(control_dt)
 
     wall_start = time.perf_counter()
     for k in range(n):
@@ -137,37 +101,12 @@ def run_closed_loop(
         command = np.asarray(controller.compute(measured, ref, t_k), dtype=float)
         applied, mask = saturation.apply(command)
         controller.record_applied(applied)
-
-        out["omega"][k] = true_state.omega_BN_B
-        out["theta"][k] = true_state.theta_pseudo
-        out["q"][k] = true_state.q_BN
-        out["omega_ref"][k] = ref.omega_RN_R
-        out["theta_ref"][k] = ref.theta_R
-        out["q_ref"][k] = ref.q_RN
-        out["attitude_error"][k] = attitude_error_vector(true_state.q_BN, ref.q_RN)
-        out["torque_cmd"][k] = command
-        out["torque_applied"][k] = applied
-        saturated[k] = mask
-        modes[k] = getattr(controller, "mode", "")
-        phases[k] = ref.phase
-        for name, value in plant.energy().items():
-            if name not in energies:
-                energies[name] = np.full(n, np.nan)
-            energies[name][k] = value
-        for name, value in plant.panel_tips().items():
-            if name not in tips:
-                tips[name] = np.full((n, 3), np.nan)
-            tips[name][k] = value
-
+        record.append(t_k, true_state, ref, command, applied, mask, getattr(controller, "mode", ""),
+                      plant.energy(), plant.panel_tips())
         if k < n_ticks:
             plant.advance(applied, control_dt)
     wall = time.perf_counter() - wall_start
-
-    return TimeSeries(
-        t=t_axis, saturated=saturated, mode=modes.astype(str), phase=phases.astype(str),
-        energies=energies, tip_deflections=tips, control_dt=float(control_dt), wall_time_s=wall,
-        **out,
-    )
+    return record.build(wall_time_s=wall)
 
 
 def settled_mask(ts: TimeSeries, criterion: SettlingCriterion) -> np.ndarray:

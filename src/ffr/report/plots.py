@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ffr.loop.closed_loop import TimeSeries  # noqa: E402
+from ffr.loop.timeseries import TimeSeries  # noqa: E402
 
 AXES = ("x", "y", "z")
 FIGSIZE = (9.0, 7.5)
