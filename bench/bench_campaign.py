@@ -42,7 +42,7 @@ def bench_scenarios() -> dict:
     results = {}
     for path in sorted((ROOT / "params").glob("*.yaml")):
         start = time.perf_counter()
-        summary = run_from_params(path, OUT / "scenarios" / path.stem)
+        summary = run_from_params(path, OUT / "scenarios" / path.stem).summary
         results[path.stem] = {
             "wall_time_s": time.perf_counter() - start, "loop_wall_time_s": summary["wall_time_s"],
             "sim_time_s": summary["sim_time_s"], "settled": summary["settled"],

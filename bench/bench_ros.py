@@ -76,9 +76,9 @@ def lockstep_case(name: str, source: Path, folder: Path, fifo: bool, batch: dict
     ros = ros_run(params, folder / f'{label}_ros', *extra)
     if batch is None:
         batch_start = time.perf_counter()
-        result = run_from_params(params, folder / f'{name}_batch')
-        batch = {'wall_time_s': float(result['wall_time_s']), 'total_wall_s': time.perf_counter() - batch_start,
-                 'settled': result['settled']}
+        summary = run_from_params(params, folder / f'{name}_batch').summary
+        batch = {'wall_time_s': float(summary['wall_time_s']), 'total_wall_s': time.perf_counter() - batch_start,
+                 'settled': summary['settled']}
     sim = float(ros['report']['sim_time_s'])
     loop = float(ros['report']['wall_time_s'])
     return {

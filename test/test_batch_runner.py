@@ -216,13 +216,15 @@ def test_run_that_diverges_is_stopped_reported_and_still_written(tmp_path, capsy
     The run stops, is not settled, says why, and its partial record is written."""
     parameters = load_parameter_file(PARAMS_DIR / "stack_reorientation_pd_lumped_hub.yaml")
     params = _write(tmp_path / "lumped.yaml", {node: {"ros__parameters": s} for node, s in parameters.items()})
-    summary = run_from_params(params, tmp_path / "out")
+    result = run_from_params(params, tmp_path / "out")
+    summary = result.summary
     assert summary["stopped_early"] and summary["failure"] == "diverged"
     assert summary["settled"] is False and "diverged" in summary["note"]
     assert summary["peak_rate_deg_s"] > 60.0
     assert summary["inertia_report"]["model_inertia_kg_m2"][1] < 1e-3 * 27282.0
     series = load_timeseries(tmp_path / "out" / "timeseries.npz")
     assert 1 <= len(series.t) < 100 and series.omega.shape == (len(series.t), 3)
+    assert np.array_equal(series.omega, result.series.omega) and np.array_equal(series.t, result.series.t)
     # The user was told why before the run, and the summary keeps it: only the y axis is short.
     assert len(summary["warnings"]) == 1 and "about y" in summary["warnings"][0]
     assert "warning: model inertia about y" in capsys.readouterr().err

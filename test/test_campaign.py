@@ -61,7 +61,7 @@ def test_two_run_subset_on_a_local_pool_writes_table_and_matches_in_process_runs
     for hub in ("lumped", "rigid"):
         assert (out / f"figure12_rate_vs_limit_{hub}.png").stat().st_size > 0
     rigid_spec = {r.run_id: r for r in table2_runs(20.0, "both")}[SUBSET.split(",")[1]]
-    direct = execute_run(rigid_spec)["summary"]
+    direct = execute_run(rigid_spec).summary
     pooled = next(r for r in runs["runs"] if r["run_id"] == rigid_spec.run_id)["summary"]
     assert pooled["sim_time_s"] == pytest.approx(20.0)
     for key in ("final_rate_error_deg_s", "peak_tip_deflection_m", "peak_torque_nm"):
@@ -81,7 +81,7 @@ def test_same_subset_on_a_dask_local_cluster(tmp_path):
     rows = list(csv.DictReader((tmp_path / "table2.csv").open()))
     assert [r["run_id"] for r in rows] == SUBSET.split(",")
     rigid_spec = {r.run_id: r for r in table2_runs(20.0, "both")}[SUBSET.split(",")[1]]
-    assert float(rows[1]["final_rate_error_deg_s"]) == execute_run(rigid_spec)["summary"]["final_rate_error_deg_s"]
+    assert float(rows[1]["final_rate_error_deg_s"]) == execute_run(rigid_spec).summary["final_rate_error_deg_s"]
 
 
 @pytest.mark.skipif(importlib.util.find_spec("distributed") is None,

@@ -13,7 +13,10 @@ plant's 1e-3 s steps) and writes into ``DIR``:
 A run stops early, and is reported as not settled, when the integrator fails or a hub rate
 exceeds ``divergence_rate_limit_deg_s``; the ticks recorded up to then are still written.
 The functions that take a parsed parameter dict (``run_parameters``, ``execute``) are the API
-the ROS plant node and the campaign use.
+the ROS plant node and the campaign use. Every run, batch or ROS, is handed on as one
+``RunResult``: ``execute``, ``run_parameters`` and ``run_from_params`` (``ffr-sim run``) return
+it, the campaign keeps one per run, and ``write_outputs`` writes it (the ROS summary builds one
+from the bag).
 """
 
 from __future__ import annotations
@@ -319,8 +322,8 @@ def write_outputs(result: RunResult, out_dir: Path, params_path: Path | None = N
 
 
 def run_parameters(parameters: dict[str, Any], out_dir: Path | None = None, name: str = "",
-                   params_path: Path | None = None, plots: bool = True) -> dict[str, Any]:
-    """Check, build and run a parsed parameter file (node name -> section); return the summary.
+                   params_path: Path | None = None, plots: bool = True) -> RunResult:
+    """Check, build and run a parsed parameter file (node name -> section); return the run.
 
     With ``out_dir`` the outputs of ``write_outputs`` are written there.
     """
@@ -329,14 +332,15 @@ def run_parameters(parameters: dict[str, Any], out_dir: Path | None = None, name
     result.summary["scenario"] = name
     if out_dir is not None:
         write_outputs(result, Path(out_dir), params_path, plots)
-    return result.summary
+    return result
 
 
-def run_from_params(path: str | Path, out_dir: str | Path) -> dict[str, Any]:
+def run_from_params(path: str | Path, out_dir: str | Path) -> RunResult:
     """``ffr-sim run PARAMS.yaml --out DIR``: run one scenario file and write its outputs into DIR."""
     path = Path(path)
     parameters = load_parameter_file(path)
-    summary = run_parameters(parameters, Path(out_dir), name=path.stem, params_path=path)
+    result = run_parameters(parameters, Path(out_dir), name=path.stem, params_path=path)
+    summary = result.summary
     for warning in summary.get("warnings", []):
         print(f"{path.stem}: warning: {warning}", file=sys.stderr)
     state = "settled" if summary["settled"] else "not settled"
@@ -344,4 +348,4 @@ def run_from_params(path: str | Path, out_dir: str | Path) -> dict[str, Any]:
     print(f"{path.stem}: {state}{when}; peak torque {summary['peak_torque_nm']:.1f} N m, "
           f"peak tip deflection {summary['peak_tip_deflection_m']:.4f} m, "
           f"{summary['sim_time_s']:g} s simulated in {summary['wall_time_s']:.1f} s; outputs in {out_dir}")
-    return summary
+    return result

@@ -31,7 +31,7 @@ from typing import Any, Callable, Iterable, Sequence
 import numpy as np
 from tqdm import tqdm
 
-from ffr.loop.batch import execute, json_ready
+from ffr.loop.batch import RunResult, execute, json_ready
 from ffr.loop.closed_loop import SettlingCriterion
 from ffr.scenario.parameters import build_scenario
 from ffr.errors import CampaignError
@@ -132,28 +132,47 @@ def table2_runs(duration_s: float = DEFAULT_DURATION_S, hub_model: str = "lumped
     return runs
 
 
-#: Per-run outcome kept for the Figure 12 plot: rates decimated to this many ticks per sample.
+#: The series a campaign keeps of each run (for the Figure 12 plot): every this many ticks.
 HISTORY_DECIMATION = 10
 
 
-def execute_run(spec: RunSpec) -> dict[str, Any]:
-    """Run one campaign case in this process; returns its summary and a decimated rate history.
+@dataclass
+class CampaignRun:
+    """One campaign run's identity and its batch ``RunResult``.
+
+    ``result.summary`` is JSON-ready (NaN as None, as runs.json writes it); ``result.series``
+    keeps every ``HISTORY_DECIMATION``-th control tick.
+    """
+
+    run_id: str
+    strategy: str
+    rates: str
+    limit_nm: float
+    hub_model: str
+    result: RunResult
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        return self.result.summary
+
+    def record(self) -> dict[str, Any]:
+        """The run's entry in runs.json (identity and summary)."""
+        return {"run_id": self.run_id, "strategy": self.strategy, "rates": self.rates, "limit_nm": self.limit_nm,
+                "hub_model": self.hub_model, "summary": self.summary}
+
+
+def execute_run(spec: RunSpec) -> CampaignRun:
+    """Run one campaign case in this process; its summary and a decimated series.
 
     Top-level so that process pools and Dask workers can pickle it.
     """
     result = execute(build_scenario(spec.parameters))
-    series = result.series
-    summary = json_ready(result.summary)
-    return {
-        "run_id": spec.run_id, "strategy": spec.strategy, "rates": spec.rates, "limit_nm": spec.limit_nm,
-        "hub_model": spec.hub_model,
-        "summary": summary,
-        "history_t": series.t[::HISTORY_DECIMATION].tolist(),
-        "history_omega": series.omega[::HISTORY_DECIMATION].tolist(),
-    }
+    kept = RunResult(series=result.series.decimated(HISTORY_DECIMATION), summary=json_ready(result.summary))
+    return CampaignRun(run_id=spec.run_id, strategy=spec.strategy, rates=spec.rates, limit_nm=spec.limit_nm,
+                       hub_model=spec.hub_model, result=kept)
 
 
-def run_local(runs: Sequence[RunSpec], workers: int, progress: Callable[[dict[str, Any]], None]) -> list[dict[str, Any]]:
+def run_local(runs: Sequence[RunSpec], workers: int, progress: Callable[[CampaignRun], None]) -> list[CampaignRun]:
     """Run on a local process pool of ``workers`` processes (1: in this process)."""
     results = []
     if workers <= 1:
@@ -169,7 +188,7 @@ def run_local(runs: Sequence[RunSpec], workers: int, progress: Callable[[dict[st
     return results
 
 
-def run_dask(runs: Sequence[RunSpec], scheduler: Any, progress: Callable[[dict[str, Any]], None]) -> list[dict[str, Any]]:
+def run_dask(runs: Sequence[RunSpec], scheduler: Any, progress: Callable[[CampaignRun], None]) -> list[CampaignRun]:
     """Run on a Dask distributed cluster; ``scheduler`` is an address or a ``distributed`` cluster."""
     try:
         from distributed import Client, as_completed as dask_completed
@@ -195,13 +214,13 @@ def run_dask(runs: Sequence[RunSpec], scheduler: Any, progress: Callable[[dict[s
 
 
 def run_campaign(runs: Sequence[RunSpec], workers: int | None = None, scheduler: Any = None,
-                 show_progress: bool = True) -> list[dict[str, Any]]:
+                 show_progress: bool = True) -> list[CampaignRun]:
     """Run every spec (local pool, or Dask when ``scheduler`` is given) in the order given."""
     workers = workers or os.cpu_count() or 1
     bar = tqdm(total=len(runs), unit="run", desc="table2", disable=not show_progress, dynamic_ncols=True)
 
-    def progress(result: dict[str, Any]) -> None:
-        bar.set_postfix_str(result["run_id"], refresh=False)
+    def progress(result: CampaignRun) -> None:
+        bar.set_postfix_str(result.run_id, refresh=False)
         bar.update(1)
 
     try:
@@ -209,7 +228,7 @@ def run_campaign(runs: Sequence[RunSpec], workers: int | None = None, scheduler:
     finally:
         bar.close()
     order = {spec.run_id: i for i, spec in enumerate(runs)}
-    return sorted(results, key=lambda r: order[r["run_id"]])
+    return sorted(results, key=lambda r: order[r.run_id])
 
 
 def _fmt(value: Any, digits: int = 3) -> str:
@@ -231,14 +250,14 @@ CSV_COLUMNS = (
 )
 
 
-def write_csv(results: Sequence[dict[str, Any]], path: Path) -> None:
+def write_csv(results: Sequence[CampaignRun], path: Path) -> None:
     with path.open("w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(CSV_COLUMNS)
         for r in results:
-            s = r["summary"]
+            s = r.summary
             writer.writerow([
-                r["run_id"], r["hub_model"], r["strategy"], r["rates"], r["limit_nm"], verdict(s), s.get("settle_time_s"),
+                r.run_id, r.hub_model, r.strategy, r.rates, r.limit_nm, verdict(s), s.get("settle_time_s"),
                 s.get("final_rate_error_deg_s"), s.get("final_angle_error_deg"), s.get("peak_rate_deg_s"),
                 s.get("peak_torque_nm"), s.get("saturation_fraction"), s.get("peak_tip_deflection_m"),
                 s.get("energy_drift_rel"), s.get("sim_time_s"), s.get("wall_time_s"), s.get("stopped_early"),
@@ -260,7 +279,7 @@ def _cell(summary: dict[str, Any]) -> str:
     return f"FAIL (rate err {_fmt(summary.get('final_rate_error_deg_s'), 2)} deg/s{angle_text})"
 
 
-def write_markdown(results: Sequence[dict[str, Any]], path: Path, meta: dict[str, Any]) -> None:
+def write_markdown(results: Sequence[CampaignRun], path: Path, meta: dict[str, Any]) -> None:
     """Per hub model, the Table 2 layout (strategy rows, rate x limit columns); then one line per run."""
     lines = [
         "# Table 2 campaign: connected phase (stack)",
@@ -272,17 +291,17 @@ def write_markdown(results: Sequence[dict[str, Any]], path: Path, meta: dict[str
         f"for the last {meta['criterion']['hold_s']:g} s or more. A cell gives the result and the settle "
         "time, the final rate error, or how and when the run was stopped.",
     ]
-    for hub in sorted({r["hub_model"] for r in results}):
-        group = [r for r in results if r["hub_model"] == hub]
-        by_key = {(r["strategy"], r["rates"], r["limit_nm"]): r for r in group}
-        limits = sorted({r["limit_nm"] for r in group})
-        rate_keys = [k for k in INITIAL_RATES if any(r["rates"] == k for r in group)]
-        passed = sum(1 for r in group if r["summary"].get("settled"))
+    for hub in sorted({r.hub_model for r in results}):
+        group = [r for r in results if r.hub_model == hub]
+        by_key = {(r.strategy, r.rates, r.limit_nm): r for r in group}
+        limits = sorted({r.limit_nm for r in group})
+        rate_keys = [k for k in INITIAL_RATES if any(r.rates == k for r in group)]
+        passed = sum(1 for r in group if r.summary.get("settled"))
         lines += ["", f"## Hub model `{hub}`: {passed} of {len(group)} runs PASS", ""]
         lines.append("| strategy | " + " | ".join(f"{INITIAL_RATES[k][0]}, +/-{lim:g} N m" for k in rate_keys for lim in limits) + " |")
         lines.append("|" + " --- |" * (1 + len(rate_keys) * len(limits)))
         for strategy in STRATEGIES:
-            cells = [_cell(by_key[(strategy.key, k, lim)]["summary"]) if (strategy.key, k, lim) in by_key else ""
+            cells = [_cell(by_key[(strategy.key, k, lim)].summary) if (strategy.key, k, lim) in by_key else ""
                      for k in rate_keys for lim in limits]
             if any(cells):
                 lines.append(f"| {strategy.label} | " + " | ".join(cells) + " |")
@@ -291,9 +310,9 @@ def write_markdown(results: Sequence[dict[str, Any]], path: Path, meta: dict[str
               "peak torque (N m) | saturated | peak tip (m) | wall (s) | note |",
               "|" + " --- |" * 11]
     for r in results:
-        s = r["summary"]
+        s = r.summary
         lines.append(
-            f"| {r['run_id']} | {verdict(s)} | {_fmt(s.get('settle_time_s'), 4)} | {_fmt(s.get('final_rate_error_deg_s'))} | "
+            f"| {r.run_id} | {verdict(s)} | {_fmt(s.get('settle_time_s'), 4)} | {_fmt(s.get('final_rate_error_deg_s'))} | "
             f"{_fmt(s.get('final_angle_error_deg'))} | {_fmt(s.get('peak_rate_deg_s'))} | {_fmt(s.get('peak_torque_nm'))} | "
             f"{_fmt(s.get('saturation_fraction'), 2)} | {_fmt(s.get('peak_tip_deflection_m'))} | {_fmt(s.get('wall_time_s'), 3)} | "
             f"{s.get('note', '')} |"
@@ -301,7 +320,7 @@ def write_markdown(results: Sequence[dict[str, Any]], path: Path, meta: dict[str
     path.write_text("\n".join(lines) + "\n")
 
 
-def write_figure12(results: Sequence[dict[str, Any]], out_dir: Path) -> list[str]:
+def write_figure12(results: Sequence[CampaignRun], out_dir: Path) -> list[str]:
     """Per hub model: rate-control detumbling from 3.5 deg/s about all axes, one line per torque limit.
 
     When every 3.5 deg/s all-axes run of a hub model was stopped early (nothing to plot), the
@@ -310,19 +329,19 @@ def write_figure12(results: Sequence[dict[str, Any]], out_dir: Path) -> list[str
     from ffr.report.plots import plot_rate_vs_limit
 
     files = []
-    for hub in sorted({r["hub_model"] for r in results}):
-        chosen = [r for r in results if r["hub_model"] == hub and r["strategy"] == "rate_p"]
+    for hub in sorted({r.hub_model for r in results}):
+        chosen = [r for r in results if r.hub_model == hub and r.strategy == "rate_p"]
         if not chosen:
             continue
         def reach(key: str) -> float:
-            return min(float(r["summary"].get("sim_time_s") or 0.0) for r in chosen if r["rates"] == key)
+            return min(float(r.summary.get("sim_time_s") or 0.0) for r in chosen if r.rates == key)
 
-        keys = [k for k in INITIAL_RATES if any(r["rates"] == k for r in chosen)]
+        keys = [k for k in INITIAL_RATES if any(r.rates == k for r in chosen)]
         longest = max(reach(k) for k in keys)
         rates_key = next(k for k in keys if reach(k) == longest)
         histories = {
-            r["limit_nm"]: (np.asarray(r["history_t"]), np.asarray(r["history_omega"]).reshape(-1, 3))
-            for r in chosen if r["rates"] == rates_key
+            r.limit_nm: (r.result.series.t, r.result.series.omega.reshape(-1, 3))
+            for r in chosen if r.rates == rates_key
         }
         files.append(plot_rate_vs_limit(
             histories, out_dir / f"figure12_rate_vs_limit_{hub}.png",
@@ -331,12 +350,12 @@ def write_figure12(results: Sequence[dict[str, Any]], out_dir: Path) -> list[str
     return files
 
 
-def write_outputs(results: Sequence[dict[str, Any]], out_dir: Path, meta: dict[str, Any]) -> list[str]:
-    """table2.csv, table2.md, runs.json (summaries without histories) and the Figure 12 plots."""
+def write_outputs(results: Sequence[CampaignRun], out_dir: Path, meta: dict[str, Any]) -> list[str]:
+    """table2.csv, table2.md, runs.json (identities and summaries) and the Figure 12 plots."""
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(results, out_dir / "table2.csv")
     write_markdown(results, out_dir / "table2.md", meta)
-    runs = [{k: v for k, v in r.items() if not k.startswith("history_")} for r in results]
+    runs = [r.record() for r in results]
     (out_dir / "runs.json").write_text(json.dumps({"meta": meta, "runs": runs}, indent=2) + "\n")
     return ["table2.csv", "table2.md", "runs.json"] + write_figure12(results, out_dir)
 
@@ -368,7 +387,7 @@ def table2(out_dir: Path, workers: int | None = None, scheduler: Any = None, dur
     wall = time.perf_counter() - start
     meta = {
         "campaign": "table2", "hub_model": hub_model, "plant": plant, "duration_s": duration_s,
-        "runs": len(results), "passed": sum(1 for r in results if r["summary"].get("settled")),
+        "runs": len(results), "passed": sum(1 for r in results if r.summary.get("settled")),
         "wall_time_s": wall, "executor": f"dask scheduler {scheduler}" if scheduler is not None else
         f"local pool of {workers or os.cpu_count() or 1} processes",
         "criterion": asdict(SettlingCriterion()),
