@@ -235,3 +235,19 @@ def test_structural_damping_dissipates_and_balances(damping, modal, kept):
     assert e1.kinetic + e1.elastic < kept * (e0.kinetic + e0.elastic)
     assert e1.dissipated > 0
     assert abs(e1.total - e0.total) < 1e-3 * e0.total
+
+
+def test_static_equilibrium_records_its_elastic_energy():
+    """After solve_static the energy record holds the deformed beam's elastic energy (1/2 P delta)."""
+    s = MultibodySystem()
+    s.add_node("root", [0, 0, 0])
+    s.add_node("tip", [2.0, 0, 0])
+    s.add_beam_body("beam", ["root", "tip"], SEC, elements_per_segment=4)
+    s.fix("root", "all")
+    s.add_load("tip", force=[0, 0, 1e-2])
+    sim = Simulation(s.compile())
+    sim.solve_static()
+    e = sim.energies()
+    assert e.kinetic == 0.0
+    assert e.elastic == sim._evaluate().elastic
+    assert e.elastic == pytest.approx(0.5 * 1e-2 * sim.x[1, 2], rel=1e-6)

@@ -212,7 +212,7 @@ class Simulation:
             _update_positions(self.x, self.R, self.eta, dq, 1.0, m.dofs, m.n_node_slots, x1, R1, eta1)
             self.x, self.R, self.eta = x1, R1, eta1
             if np.max(np.abs(dq)) < tol:
-                self.energy[ENERGY_ELASTIC] = self._evaluate().kinetic
+                self.energy[ENERGY_ELASTIC] = self._evaluate().elastic
                 return it
         raise IntegrationError(f"static equilibrium not reached in {max_iter} Newton iterations")
 
