@@ -1,6 +1,7 @@
 """Time simulation of a compiled multibody model: state, stepping, energies and outputs."""
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -14,6 +15,9 @@ from ffr.engine.generalized_alpha import (ENERGY_DISSIPATED, ENERGY_ELASTIC, ENE
 from ffr.engine.kernels import assemble, body_deformation, make_work
 from ffr.engine.multibody import ModelError, MultibodySystem
 from ffr.errors import IntegrationError
+
+# A Simulation's state arrays as a plain tuple in StepState's field order (what advance_fields takes).
+_state_fields = operator.attrgetter(*StepState._fields)
 
 
 @dataclass
@@ -115,6 +119,8 @@ class Simulation:
         # the model's structures as the plain tuples advance_fields takes (cheap to pass each call)
         self._model_fields = tuple(tuple(a) for a in (m.slots, m.body_arrays, m.mass_arrays, m.load_arrays,
                                                       m.presc_arrays))
+        self._settings_key = None
+        self._settings_fields = ()
         self._refresh_callables(0.0)
         self._initial_acceleration()
 
@@ -244,9 +250,11 @@ class Simulation:
     def _advance(self, nsteps: int) -> None:
         s = self.settings
         fails = self.stats[STAT_FAILURES]
+        key = (s.dt, s.tol, s.max_iter, s.jacobian_every, self.track_node)
+        if key != self._settings_key:
+            self._settings_key, self._settings_fields = key, tuple(self.step_settings())
         # generalized_alpha.advance on (step_settings(), step_state(), m.slots, m.body_arrays, ...)
-        self.t = advance_fields(int(nsteps), self.t, tuple(self.step_settings()), tuple(self.step_state()),
-                                *self._model_fields)
+        self.t = advance_fields(int(nsteps), self.t, self._settings_fields, _state_fields(self), *self._model_fields)
         if self.stats[STAT_FAILURES] > fails:
             raise IntegrationError(
                 f"Newton iterations did not converge within {s.max_iter} iterations near t={self.t:.6f} s "
