@@ -6,6 +6,7 @@ function-level imports alike), so a cycle hidden in a lazy import fails here too
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -64,8 +65,12 @@ def test_installed_package_ships_the_builtin_models(tmp_path):
     """A non-editable install (here into a target folder, ahead of the editable source on the path)
     lists and simulates the built-in models from its package data alone."""
     site = tmp_path / "site"
+    # a copy of the package sources, so the build folder never lands in the repository
+    project = tmp_path / "project"
+    shutil.copytree(ROOT / "src", project / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    shutil.copy(ROOT / "pyproject.toml", project / "pyproject.toml")
     build = subprocess.run([str(PY), "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
-                            "--target", str(site), str(ROOT)], capture_output=True, text=True, timeout=600)
+                            "--target", str(site), str(project)], capture_output=True, text=True, timeout=600)
     assert build.returncode == 0, build.stderr[-2000:]
     env = {"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
     code = ("import sys, ffr; from ffr.cli import main; print(ffr.__file__); "

@@ -75,13 +75,14 @@ def test_elastic_force_is_gradient_of_energy():
     one-sided difference's truncation error, measured 4.1e-5."""
     sim = Simulation(_two_body_system().compile())
     _perturbed(sim, np.random.default_rng(1))
-    v0, _, _, (r_int, *_rest) = sim._evaluate()
+    ev0 = sim._evaluate()
+    v0, r_int = ev0.elastic, ev0.terms.r_int
     grad = np.zeros(sim.model.ndof)
     eps = 1e-7
     for s in range(sim.model.ndof):
         x0, R0 = sim.x, sim.R
         sim.x, sim.R = _shift(sim, s, eps)
-        v1, *_ = sim._evaluate()
+        v1 = sim._evaluate().elastic
         sim.x, sim.R = x0, R0
         grad[s] = (v1 - v0) / eps
     assert np.max(np.abs(grad - r_int)) < 1e-4 * np.max(np.abs(grad))
@@ -96,21 +97,22 @@ def test_tangents_match_finite_differences():
     _perturbed(sim, rng)
     sim.w[:] = rng.normal(size=sim.model.ndof)
     sim.wd[:] = rng.normal(size=sim.model.ndof)
-    _, _, _, (r0, _, _, _, Kt, Ct) = sim._evaluate(True)
+    terms = sim._evaluate(True).terms
+    r0, Kt, Ct = terms.r_int, terms.Kt, terms.Ct
     eps = 1e-7
     Kfd = np.zeros_like(Kt)
     Cfd = np.zeros_like(Ct)
     for s in range(sim.model.ndof):
         x0, R0 = sim.x, sim.R
         sim.x, sim.R = _shift(sim, s, eps)
-        Kfd[:, s] = (sim._evaluate()[3][0] - r0) / eps
+        Kfd[:, s] = (sim._evaluate().terms.r_int - r0) / eps
         sim.x, sim.R = x0, R0
         # r_int is quadratic in w, so a central difference with a large step is exact up to round-off
         h = 1e-3
         sim.w[s] += h
-        rp = sim._evaluate()[3][0].copy()
+        rp = sim._evaluate().terms.r_int.copy()
         sim.w[s] -= 2 * h
-        rm = sim._evaluate()[3][0].copy()
+        rm = sim._evaluate().terms.r_int.copy()
         sim.w[s] += h
         Cfd[:, s] = (rp - rm) / (2 * h)
     assert np.max(np.abs(Cfd - Ct)) < 3e-7 * np.max(np.abs(Cfd))
@@ -124,12 +126,12 @@ def test_rigid_motion_gives_no_strain():
     relative; measured 1.9e-13, bound 1.5e-12."""
     sim = Simulation(_two_body_system().compile())
     _perturbed(sim, np.random.default_rng(3))
-    v0, *_ = sim._evaluate()
+    v0 = sim._evaluate().elastic
     assert v0 > 0
     Q = expm_so3(np.array([1.2, -2.0, 0.7]))
     sim.x = sim.x @ Q.T + np.array([5.0, -3.0, 2.0])
     sim.R = np.einsum("ij,njk->nik", Q, sim.R)
-    v1, *_ = sim._evaluate()
+    v1 = sim._evaluate().elastic
     assert abs(v1 - v0) < 1.5e-12 * v0
 
 
@@ -147,7 +149,7 @@ def test_rigid_body_node_follows_euler_equations():
     sim = Simulation(s.compile())
     JN = R0 @ J @ R0.T
     expected = np.linalg.solve(JN, -np.cross(w, JN @ w))
-    assert np.allclose(sim.node_acceleration(0)[1], expected, rtol=0, atol=10 * EPS)
+    assert np.allclose(sim.node_acceleration(0).angular, expected, rtol=0, atol=10 * EPS)
 
 
 def test_prescribed_rotation_and_translation_are_exact():
@@ -164,7 +166,7 @@ def test_prescribed_rotation_and_translation_are_exact():
     sim.step(250)
     assert np.allclose(sim.R[0], expm_so3(np.array([0, 0, 2.0 * sim.t])), rtol=0, atol=10 * EPS)
     assert abs(sim.x[0, 1] - 0.05 * np.sin(3.0 * sim.t)) < 10 * EPS * 0.05
-    assert np.allclose(sim.node_velocity(0)[1], [0, 0, 2.0], rtol=0, atol=10 * EPS)
+    assert np.allclose(sim.node_velocity(0).angular, [0, 0, 2.0], rtol=0, atol=10 * EPS)
 
 
 def test_spherical_joint_shares_position_only():
@@ -254,3 +256,19 @@ def test_structural_damping_dissipates_and_balances(damping, modal, kept):
     assert kept[0] * (e0.kinetic + e0.elastic) < e1.kinetic + e1.elastic < kept[1] * (e0.kinetic + e0.elastic)
     assert e1.dissipated > 0
     assert abs(e1.total - e0.total) < 5e-4 * e0.total
+
+
+def test_static_equilibrium_records_its_elastic_energy():
+    """After solve_static the energy record holds the deformed beam's elastic energy (1/2 P delta)."""
+    s = MultibodySystem()
+    s.add_node("root", [0, 0, 0])
+    s.add_node("tip", [2.0, 0, 0])
+    s.add_beam_body("beam", ["root", "tip"], SEC, elements_per_segment=4)
+    s.fix("root", "all")
+    s.add_load("tip", force=[0, 0, 1e-2])
+    sim = Simulation(s.compile())
+    sim.solve_static()
+    e = sim.energies()
+    assert e.kinetic == 0.0
+    assert e.elastic == sim._evaluate().elastic
+    assert e.elastic == pytest.approx(0.5 * 1e-2 * sim.x[1, 2], rel=1e-6)

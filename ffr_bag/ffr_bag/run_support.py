@@ -4,7 +4,7 @@
 runner's own code (``ffr.scenario.parameters.build_scenario``) and prints the values the script
 needs as shell assignments. ``python -m ffr_bag.run_support summarise --bag BAG --params
 PARAMS.yaml --out DIR [--report plant_report.json]`` reads a run's bag back into an
-``ffr.loop.closed_loop.TimeSeries`` and writes timeseries.npz, summary.json and the plots with
+``ffr.loop.timeseries.TimeSeries`` and writes timeseries.npz, summary.json and the plots with
 ``ffr.loop.batch.write_outputs``, so a ROS run and a batch run are summarised by the same code.
 """
 from __future__ import annotations
@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from ffr.geometry.attitude import attitude_error_vector
 from ffr.loop.batch import RunResult, scenario_keys, switch_time, write_outputs
-from ffr.loop.closed_loop import TimeSeries, summarise
+from ffr.loop.closed_loop import summarise
+from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 from ffr.errors import ParameterError, ScenarioError
 from ffr.models.satellites import inertia_warnings
 from ffr.scenario.parameters import Scenario, build_scenario, load_parameter_file
@@ -180,38 +180,25 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
             j += 1
         applied[row] = current
 
+    # the one builder of the batch runner's series (ffr.loop.timeseries), so both derive alike
+
     n = len(ticks)
-    hub = [convert.hub_state_from_msg(states[k]) for k in ticks]
-    ref = [convert.reference_from_msg(refs[k]) for k in ticks]
-    if status:
-        command = np.array([convert.array3(status[k].torque_unsaturated_b) if k in status else applied[i]
-                            for i, k in enumerate(ticks)])
-        saturated = np.array([list(status[k].saturated) if k in status else [False] * 3 for k in ticks], dtype=bool)
-        mode = np.array([str(status[k].mode) if k in status else '' for k in ticks], dtype=str)
-    else:
-        command = applied.copy()
-        saturated = np.zeros((n, 3), dtype=bool)
-        mode = np.array(['external'] * n, dtype=str)
-    energy_series: dict[str, np.ndarray] = {}
-    if energies:
-        for name in ('kinetic', 'elastic', 'external_work', 'total'):
-            energy_series[name] = np.array([getattr(energies[k], name) if k in energies else np.nan for k in ticks])
-    tips: dict[str, np.ndarray] = {}
+    builder = TimeSeriesBuilder(control_dt)
     for row, k in enumerate(ticks):
-        for panel in (panels[k].panels if k in panels else []):
-            tips.setdefault(panel.name, np.full((n, 3), np.nan))[row] = convert.array3(panel.tip_deflection_b)
-    series = TimeSeries(
-        t=np.array([_stamp_ns(states[k]) / stamps.NS_PER_S for k in ticks]),
-        omega=np.array([s.omega_BN_B for s in hub]).reshape(n, 3),
-        theta=np.array([s.theta_pseudo for s in hub]).reshape(n, 3),
-        q=np.array([s.q_BN for s in hub]).reshape(n, 4),
-        omega_ref=np.array([r.omega_RN_R for r in ref]).reshape(n, 3),
-        theta_ref=np.array([r.theta_R for r in ref]).reshape(n, 3),
-        q_ref=np.array([r.q_RN for r in ref]).reshape(n, 4),
-        attitude_error=np.array([attitude_error_vector(s.q_BN, r.q_RN) for s, r in zip(hub, ref)]).reshape(n, 3),
-        torque_cmd=command.reshape(n, 3), torque_applied=applied, saturated=saturated, mode=mode,
-        phase=np.array([r.phase for r in ref], dtype=str), energies=energy_series, tip_deflections=tips,
-        control_dt=float(control_dt))
+        if not status:
+            command, saturated, mode = applied[row].copy(), np.zeros(3, dtype=bool), 'external'
+        elif k in status:
+            command = convert.array3(status[k].torque_unsaturated_b)
+            saturated, mode = np.array(list(status[k].saturated), dtype=bool), str(status[k].mode)
+        else:
+            command, saturated, mode = applied[row], np.zeros(3, dtype=bool), ''
+        energy = ({name: getattr(energies[k], name) for name in ('kinetic', 'elastic', 'external_work', 'total')}
+                  if k in energies else None)
+        tips = ({panel.name: convert.array3(panel.tip_deflection_b) for panel in panels[k].panels}
+                if k in panels else None)
+        builder.append(_stamp_ns(states[k]) / stamps.NS_PER_S, convert.hub_state_from_msg(states[k]),
+                       convert.reference_from_msg(refs[k]), command, applied[row], saturated, mode, energy, tips)
+    series = builder.build()
     gaps = [b for a, b in zip(ticks, ticks[1:]) if b != a + 1]
     record = {'truth_topic': topics[truth], 'ticks': n, 'first_tick': ticks[0], 'last_tick': ticks[-1],
               'tick_gaps': gaps,

@@ -13,7 +13,10 @@ plant's 1e-3 s steps) and writes into ``DIR``:
 A run stops early, and is reported as not settled, when the integrator fails or a hub rate
 exceeds ``divergence_rate_limit_deg_s``; the ticks recorded up to then are still written.
 The functions that take a parsed parameter dict (``run_parameters``, ``execute``) are the API
-the ROS plant node and the campaign use.
+the ROS plant node and the campaign use. Every run, batch or ROS, is handed on as one
+``RunResult``: ``execute``, ``run_parameters`` and ``run_from_params`` (``ffr-sim run``) return
+it, the campaign keeps one per run, and ``write_outputs`` writes it (the ROS summary builds one
+from the bag).
 """
 
 from __future__ import annotations
@@ -29,8 +32,8 @@ from typing import Any
 
 import numpy as np
 
-from ffr.geometry.attitude import attitude_error_vector
-from ffr.loop.closed_loop import TimeSeries, run_closed_loop, summarise
+from ffr.loop.closed_loop import run_closed_loop, summarise
+from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 from ffr.gnc.guidance import Guidance, Reference
 from ffr.plant.interface import HubState, Plant
 from ffr.models.satellites import inertia_warnings
@@ -145,30 +148,26 @@ class _LoggedSaturation:
 def _series_from_log(log: _TickLog, control_dt: float, wall: float) -> TimeSeries:
     """A TimeSeries of the ticks that completed (every step of the loop ran for them)."""
     n = min(len(log.states), len(log.refs), len(log.applied), len(log.energies), len(log.tips))
-    states, refs = log.states[:n], log.refs[:n]
-    energies = {name: np.array([e[name] for e in log.energies[:n]]) for name in (log.energies[0] if n else {})}
-    tips = {name: np.array([t[name] for t in log.tips[:n]]) for name in (log.tips[0] if n else {})}
-    return TimeSeries(
-        t=np.array([s.t for s in states]),
-        omega=np.array([s.omega_BN_B for s in states]).reshape(n, 3),
-        theta=np.array([s.theta_pseudo for s in states]).reshape(n, 3),
-        q=np.array([s.q_BN for s in states]).reshape(n, 4),
-        omega_ref=np.array([r.omega_RN_R for r in refs]).reshape(n, 3),
-        theta_ref=np.array([r.theta_R for r in refs]).reshape(n, 3),
-        q_ref=np.array([r.q_RN for r in refs]).reshape(n, 4),
-        attitude_error=np.array([attitude_error_vector(s.q_BN, r.q_RN) for s, r in zip(states, refs)]).reshape(n, 3),
-        torque_cmd=np.array(log.commands[:n]).reshape(n, 3),
-        torque_applied=np.array(log.applied[:n]).reshape(n, 3),
-        saturated=np.array(log.masks[:n], dtype=bool).reshape(n, 3),
-        mode=np.array(log.modes[:n], dtype=str),
-        phase=np.array([r.phase for r in refs], dtype=str),
-        energies=energies, tip_deflections=tips, control_dt=float(control_dt), wall_time_s=wall,
-    )
+    record = TimeSeriesBuilder(control_dt)
+    for k in range(n):
+        state = log.states[k]
+        record.append(state.t, state, log.refs[k], log.commands[k], log.applied[k], log.masks[k], log.modes[k],
+                      log.energies[k], log.tips[k])
+    return record.build(wall_time_s=wall)
 
 
 @dataclass
 class RunResult:
-    """One finished (or stopped) run: its series and its summary (which holds the inertia report)."""
+    """One finished (or stopped) closed-loop run: what it recorded and how it went.
+
+    ``series`` holds every control tick that completed (``ffr.loop.timeseries.TimeSeries``).
+    ``summary`` is what ``summary.json`` holds: the ``SUMMARY_KEYS`` of
+    ``ffr.loop.closed_loop.summarise`` plus ``note``, ``stopped_early``, ``failure`` ("",
+    "diverged", "integration_failed"; a ROS run also "fault_stop"), ``stop_time_s`` (stopped
+    runs), ``switch_time_s``, ``peak_rate_deg_s``, ``safety_clip_ticks``, the ``scenario_keys``,
+    ``inertia_report`` and ``warnings``; a batch run adds ``build_wall_time_s``, a ROS run
+    ``ros``, ``bag`` and ``bag_record``; ``scenario`` and ``files`` once named and written.
+    """
 
     series: TimeSeries
     summary: dict[str, Any]
@@ -323,8 +322,8 @@ def write_outputs(result: RunResult, out_dir: Path, params_path: Path | None = N
 
 
 def run_parameters(parameters: dict[str, Any], out_dir: Path | None = None, name: str = "",
-                   params_path: Path | None = None, plots: bool = True) -> dict[str, Any]:
-    """Check, build and run a parsed parameter file (node name -> section); return the summary.
+                   params_path: Path | None = None, plots: bool = True) -> RunResult:
+    """Check, build and run a parsed parameter file (node name -> section); return the run.
 
     With ``out_dir`` the outputs of ``write_outputs`` are written there.
     """
@@ -333,14 +332,15 @@ def run_parameters(parameters: dict[str, Any], out_dir: Path | None = None, name
     result.summary["scenario"] = name
     if out_dir is not None:
         write_outputs(result, Path(out_dir), params_path, plots)
-    return result.summary
+    return result
 
 
-def run_from_params(path: str | Path, out_dir: str | Path) -> dict[str, Any]:
+def run_from_params(path: str | Path, out_dir: str | Path) -> RunResult:
     """``ffr-sim run PARAMS.yaml --out DIR``: run one scenario file and write its outputs into DIR."""
     path = Path(path)
     parameters = load_parameter_file(path)
-    summary = run_parameters(parameters, Path(out_dir), name=path.stem, params_path=path)
+    result = run_parameters(parameters, Path(out_dir), name=path.stem, params_path=path)
+    summary = result.summary
     for warning in summary.get("warnings", []):
         print(f"{path.stem}: warning: {warning}", file=sys.stderr)
     state = "settled" if summary["settled"] else "not settled"
@@ -348,4 +348,4 @@ def run_from_params(path: str | Path, out_dir: str | Path) -> dict[str, Any]:
     print(f"{path.stem}: {state}{when}; peak torque {summary['peak_torque_nm']:.1f} N m, "
           f"peak tip deflection {summary['peak_tip_deflection_m']:.4f} m, "
           f"{summary['sim_time_s']:g} s simulated in {summary['wall_time_s']:.1f} s; outputs in {out_dir}")
-    return summary
+    return result

@@ -190,9 +190,9 @@ def rigid_invariance(plots: Path | None, quick: bool) -> list[CaseResult]:
         sim.x = pts @ Q.T + shift
         sim.R = np.array([Q for _ in pts])
         x_max = max(x_max, float(np.max(np.abs(sim.x))))
-        v, _, _, (r_int, *_rest) = sim._evaluate()
-        worst_v = max(worst_v, abs(v))
-        worst_f = max(worst_f, float(np.max(np.abs(r_int))))
+        ev = sim._evaluate()
+        worst_v = max(worst_v, abs(ev.elastic))
+        worst_f = max(worst_f, float(np.max(np.abs(ev.terms.r_int))))
     # Round-off scales: coordinates known to eps |x|max, acting on the largest stiffness entry, give a
     # force eps |x|max |K|max = 3.3e-7 N and an energy 1/2 |K|max (eps |x|max)^2 = 5.3e-22 J. Measured
     # 0.29 and 0.11 of these (fixed seed, deterministic); bounds 2x and 1x the scale (7x and 9x the
@@ -425,7 +425,7 @@ def spherical_beam(plots: Path | None, quick: bool) -> list[CaseResult]:
     while sim.t < t_end - 1e-9:
         sim.step(20)
         xt = sim.x[tip]
-        vt = sim.node_velocity(tip)[0]
+        vt = sim.node_velocity(tip).linear
         rate = float(np.cross(xt, vt)[2] / (xt[0] ** 2 + xt[1] ** 2))
         e = sim.energies()
         rec.append((sim.t, rate, e.kinetic, e.elastic, e.external_work, e.total - E0))
@@ -618,7 +618,7 @@ def bdf_cross_check(plots: Path | None, quick: bool) -> list[CaseResult]:
     bdf = Simulation(sat.system.compile())
     bdf_crosscheck.integrate(bdf, t_end, rtol=1e-9, atol=1e-12)
     tip = sat.panel_tip_nodes["chaser_panel"]
-    w_ga, w_bdf = ga.node_velocity(0)[1], bdf.node_velocity(0)[1]
+    w_ga, w_bdf = ga.node_velocity(0).angular, bdf.node_velocity(0).angular
     d_ga = ga.R[0].T @ ga.x[tip] - sat.system.nodes[tip].position
     d_bdf = bdf.R[0].T @ bdf.x[tip] - sat.system.nodes[tip].position
     e_w = float(np.linalg.norm(w_ga - w_bdf) / np.linalg.norm(w_bdf))
