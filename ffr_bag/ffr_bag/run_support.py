@@ -25,7 +25,7 @@ from ffr.loop.closed_loop import summarise
 from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 from ffr.errors import ParameterError, ScenarioError
 from ffr.models.satellites import inertia_warnings
-from ffr.scenario.parameters import Scenario, build_scenario, load_parameter_file
+from ffr.scenario.parameters import Scenario, build_scenario, load_parameter_file, looks_like_path
 from ffr.schema.scenario import PLANT_SECTION
 from ffr.schema.yaml_files import parse_yaml_text, read_text_file
 from ffr_bag.bag_io import BagReadError, open_bag_reader
@@ -88,22 +88,31 @@ def prepare(params_path: Path, out_path: Path, duration_s: float | None, mode: s
     """Write the parameter file the run uses: a copy of `params_path`, with overrides applied.
 
     Without overrides the file is copied byte for byte (comments kept). With ``--duration`` or
-    ``--mode`` the ``ffr_plant_node`` section gets the new ``duration_s`` / ``mode``; the nodes,
-    the summary and the copy left beside the bag then all read the same file.
+    ``--mode`` the ``ffr_plant_node`` section gets the new ``duration_s`` / ``mode``, and a model
+    file named relative to the scenario file gets its absolute path; the nodes, the summary and
+    the copy left beside the bag then all read the same file.
     """
     import yaml
 
     out_path.parent.mkdir(parents=True, exist_ok=True)
     text = read_text_file(params_path, ScenarioError, 'parameter file')
-    if duration_s is None and mode is None:
-        out_path.write_text(text)
-        return
-    # read as ROS reads it (1e-3 is a float), so the copy written back keeps numbers numbers
+    # read as ROS reads it (1e-3 is a float), so a copy written back keeps numbers numbers
     content = parse_yaml_text(text, f'parameter file {str(params_path)!r}', ScenarioError)
     if not isinstance(content, dict):
         raise ParameterError(f'parameter file content = {content!r} is not allowed; allowed: a mapping of node names')
+    plant = content.get('ffr_plant_node', {})
+    plant = plant.get('ros__parameters', plant) if isinstance(plant, dict) else {}
+    model = plant.get('model') if isinstance(plant, dict) else None
+    # a model file named relative to the scenario file must still be found from the copy's folder
+    relative_model = isinstance(model, str) and looks_like_path(model) and not Path(model).expanduser().is_absolute()
+    if duration_s is None and mode is None and not relative_model:
+        out_path.write_text(text)
+        return
     section = content.setdefault('ffr_plant_node', {}).setdefault('ros__parameters', {})
     overrides = []
+    if relative_model:
+        section['model'] = str((params_path.resolve().parent / model).resolve())
+        overrides.append(f'model={section["model"]}')
     if duration_s is not None:
         section['duration_s'] = float(duration_s)
         overrides.append(f'duration_s={float(duration_s)!r}')

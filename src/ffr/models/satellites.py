@@ -215,6 +215,8 @@ def build(spec: SatelliteSpec) -> SatelliteModel:
 # A model whose inertia about an axis is below this fraction of the required one (Eq. 18 / 20)
 # is not the spacecraft the gains were designed for; the lumped hub about the panel axis is.
 INERTIA_WARNING_FRACTION = 0.5
+#: A model file without a required inertia: a principal moment below this fraction of the largest.
+SLIVER_FRACTION = 1e-3
 
 
 def inertia_warnings(report: dict) -> list[str]:
@@ -228,7 +230,19 @@ def inertia_warnings(report: dict) -> list[str]:
     """
     model = report.get("model_inertia_kg_m2")
     required = report.get("required_inertia_kg_m2")
-    if model is None or required is None:
+    if model is None:
+        return []
+    if required is None:
+        # any model file: nothing is required, but a principal axis with next to no inertia
+        # (below SLIVER_FRACTION of the largest) leaves that axis to the control torque alone
+        tensor = np.asarray(report.get("model_inertia_tensor_kg_m2", np.diag(model)), float)
+        moments, axes = np.linalg.eigh(0.5 * (tensor + tensor.T))
+        if moments[-1] > 0 and moments[0] < SLIVER_FRACTION * moments[-1]:
+            axis = np.round(axes[:, 0], 3).tolist()
+            return [f"model inertia about the principal axis {axis} is {moments[0]:.3g} kg m^2, "
+                    f"{moments[0] / moments[-1]:.1e} of the largest ({moments[-1]:.6g} kg m^2): the hub has "
+                    "next to no inertia about that axis, and gains designed for a solid spacecraft will not "
+                    "stabilise it (docs/scenarios.md, lumped hub)"]
         return []
     warnings = []
     for axis, have, want in zip("xyz", model, required):
@@ -301,4 +315,5 @@ def build_from_spec(spec: dict) -> tuple[MultibodySystem, dict]:
     info["hub_node"] = built.hub_node
     info["track_node"] = built.hub_node
     info["panel_tip_nodes"] = {k: int(v) for k, v in built.panel_tip_nodes.items()}
+    info["control_load"] = int(built.control_load)
     return built.system, info

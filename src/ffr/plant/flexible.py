@@ -6,25 +6,32 @@ import numpy as np
 from ffr.geometry.attitude import quat_from_rotation_matrix
 from ffr.plant.interface import HubState
 from ffr.models.satellites import SatelliteModel, SatelliteSpec, build
+from ffr.models.spacecraft import SpacecraftModel
 from ffr.engine.simulation import IntegratorSettings, Simulation
 from ffr.errors import PlantError
 
 
 
 class FlexiblePlant:
-    """A satellite model (chaser or stack) integrated by the generalised-alpha stepper.
+    """A spacecraft model integrated by the generalised-alpha stepper.
 
-    The control torque acts on the hub node in the hub (body) frame and is held constant over each
-    `advance` call (zero-order hold); the integrator sub-steps at `settings.dt` inside it.
+    The model is any ``ffr.models.spacecraft.SpacecraftModel`` (from a model file) or a
+    ``SatelliteSpec`` (built with ``ffr.models.satellites.build``). The control torque acts on the
+    hub node in the hub (body) frame and is held constant over each `advance` call (zero-order
+    hold); the integrator sub-steps at `settings.dt` inside it.
     """
 
-    def __init__(self, spec: SatelliteSpec, settings: IntegratorSettings | None = None) -> None:
-        self.model: SatelliteModel = build(spec)
+    def __init__(self, model: SpacecraftModel | SatelliteSpec, settings: IntegratorSettings | None = None) -> None:
+        self.model: SpacecraftModel | SatelliteModel = build(model) if isinstance(model, SatelliteSpec) else model
         self.settings = settings or IntegratorSettings()
         self.sim = Simulation(self.model.system.compile(), self.settings, track_node=self.model.hub_node)
         self._torque_row = self.sim.model.load_arrays.vector[self.model.control_load]
         sys = self.model.system
-        self._tip0 = {name: sys.nodes[n].position.copy() for name, n in self.model.panel_tip_nodes.items()}
+        hub = self.model.hub_node
+        self._hub0 = sys.nodes[hub].position.copy()
+        # tip offsets from the hub in the hub frame at t = 0 (the hub frame may start turned)
+        self._tip0 = {name: sys.nodes[hub].rotation.T @ (sys.nodes[n].position - self._hub0)
+                      for name, n in self.model.panel_tip_nodes.items()}
 
     @property
     def t(self) -> float:
@@ -56,11 +63,14 @@ class FlexiblePlant:
                 "total": e.total}
 
     def panel_tips(self) -> dict[str, np.ndarray]:
-        """Elastic tip deflection of each panel in the hub frame: R_hub^T x_tip - x_tip(0) [m]."""
-        R = self.sim.R[self.model.hub_node]
+        """Elastic tip deflection of each appendage in the hub frame [m]:
+        R_hub^T (x_tip - x_hub) - R_hub(0)^T (x_tip(0) - x_hub(0))."""
+        hub = self.model.hub_node
+        R = self.sim.R[hub]
+        x_hub = self.sim.x[hub]
         out = {}
         for name, n in self.model.panel_tip_nodes.items():
-            out[name] = R.T @ self.sim.x[n] - self._tip0[name]
+            out[name] = R.T @ (self.sim.x[n] - x_hub) - self._tip0[name]
         return out
 
     def tip_positions(self) -> dict[str, np.ndarray]:

@@ -22,9 +22,10 @@ import numpy as np
 from ffr.loop.closed_loop import SettlingCriterion
 from ffr.scenario.factory import SENSOR_KEYS, ControlSystem, ParameterError, build_control_system, build_sensor
 from ffr.plant.interface import Plant
-from ffr.errors import ScenarioError
+from ffr.errors import ModelError, ModelFileError, ScenarioError
+from ffr.models.model_file import available_models, read_yaml, resolve_model_path
 from ffr.schema import scenario as scenario_schema
-from ffr.schema.scenario import PLANT_SECTION
+from ffr.schema.scenario import PLANT_SECTION, TEMPLATE_OVERRIDES
 from ffr.schema.yaml_files import load_yaml_file
 
 PLANT_NODE = scenario_schema.PLANT_NODE
@@ -48,7 +49,11 @@ class PlantConfig:
     """The checked ``ffr_plant_node`` section (SI units unless the name says otherwise).
 
     Attributes:
-        model: ``chaser`` (Eq. 18) or ``stack`` (Eq. 20).
+        model: a built-in model name (``chaser``, Eq. 18; ``stack``, Eq. 20; ...) or a model file.
+        model_path: the model file it resolves to.
+        template_kind: ``chaser`` or ``stack`` for a ``template: satellite`` model, else None.
+        given_keys: the keys the section gave (a template-only key given for a model file is
+            refused; defaults of template keys apply to template models only).
         plant: ``flexible`` (multibody, panels) or ``rigid`` (one body with the flexible
             model's total inertia).
         hub_model: ``rigid`` (hub inertia completes Eq. 18/20) or ``lumped`` (Eqs. 21-23).
@@ -66,6 +71,9 @@ class PlantConfig:
     """
 
     model: str = "chaser"
+    model_path: str = ""
+    template_kind: str | None = "chaser"
+    given_keys: frozenset[str] = frozenset()
     plant: str = "flexible"
     hub_model: str = "rigid"
     inertia: str = "consistent"
@@ -133,7 +141,23 @@ def load_parameter_file(path: str | Path) -> dict[str, dict[str, Any]]:
     given twice or a binary file is refused).
     """
     content = load_yaml_file(path, ScenarioError, "parameter file")
-    return normalise_parameters(content)
+    sections = normalise_parameters(content)
+    return absolute_model_path(sections, Path(path).resolve().parent)
+
+
+def looks_like_path(model: str) -> bool:
+    """A ``model`` value that names a file rather than a built-in model."""
+    return model.endswith((".yaml", ".yml")) or "/" in model or "\\" in model
+
+
+def absolute_model_path(sections: dict[str, dict[str, Any]], base_dir: Path) -> dict[str, dict[str, Any]]:
+    """`sections` with a relative ``ffr_plant_node.model`` file path made absolute against
+    `base_dir` (the scenario file's folder), so every reader of the file, and every copy of it,
+    finds the same model file."""
+    model = sections.get(PLANT_NODE, {}).get("model")
+    if isinstance(model, str) and looks_like_path(model) and not Path(model).expanduser().is_absolute():
+        sections[PLANT_NODE]["model"] = str((base_dir / model).resolve())
+    return sections
 
 
 def _name(key: str) -> str:
@@ -159,12 +183,23 @@ def parse_plant_section(plant: dict[str, Any], controller: dict[str, Any] | None
         return PLANT_SECTION.value(checked, key)
 
     model = get("model")
-    for key in ("envisat_elements", "envisat_panel_mass_kg"):
-        if model == "chaser" and key in p:
-            raise ScenarioError(f"{PLANT_NODE}.{key} = {p[key]!r} is not allowed; allowed: only with model: stack")
+    try:
+        model_path = resolve_model_path(model)
+        spec = read_yaml(model_path)
+    except ModelFileError as error:
+        raise ScenarioError(f"{PLANT_NODE}.model = {model!r} is not allowed; allowed: a built-in model "
+                            f"({', '.join(available_models())}) or a model file ({error})") from None
+    template_kind = spec.get("model", "chaser") if "template" in spec else None
+    for key in sorted(TEMPLATE_OVERRIDES):
+        if key in p and (template_kind is None or template_kind not in TEMPLATE_OVERRIDES[key]):
+            kinds = ", ".join(TEMPLATE_OVERRIDES[key])
+            raise ScenarioError(f"{PLANT_NODE}.{key} = {p[key]!r} is not allowed; allowed: only with a "
+                                f"template: satellite model of kind {kinds} (model {model!r} is "
+                                f"{'a ' + template_kind if template_kind else 'a model file'}); for a model "
+                                "file, write the value into the file")
     panel_elements = get("panel_elements")
     young = checked.get("young_modulus")
-    if young is None and model == "chaser" and panel_elements not in (1, 3, 5):
+    if young is None and template_kind == "chaser" and panel_elements not in (1, 3, 5):
         raise ScenarioError(f"{PLANT_NODE}.panel_elements = {panel_elements!r} is not allowed; allowed: "
                             "1, 3 or 5 (Table 1) unless young_modulus is given")
 
@@ -193,6 +228,9 @@ def parse_plant_section(plant: dict[str, Any], controller: dict[str, Any] | None
     )
     return PlantConfig(
         model=model,
+        model_path=str(model_path),
+        template_kind=template_kind,
+        given_keys=frozenset(str(k) for k in p),
         plant=get("plant"),
         hub_model=get("hub_model"),
         inertia=get("inertia"),
@@ -216,23 +254,25 @@ def parse_plant_section(plant: dict[str, Any], controller: dict[str, Any] | None
     )
 
 
-def satellite_spec(config: PlantConfig):
-    """The ``ffr.models.satellites.SatelliteSpec`` of the configured chaser or stack."""
-    from ffr.models.satellites import chaser_spec, stack_spec
+def spacecraft(config: PlantConfig):
+    """The ``ffr.models.spacecraft.SpacecraftModel`` of the configured model file.
 
-    if config.model == "chaser":
-        return chaser_spec(
-            elements=config.panel_elements, hub_model=config.hub_model, inertia=config.inertia,
-            omega0_deg_s=config.initial_rates_deg_s, E=config.young_modulus,
-            panel_mass=config.chaser_panel_mass_kg, modes=config.panel_modes,
-        )
-    return stack_spec(
-        hub_model=config.hub_model, inertia=config.inertia, omega0_deg_s=config.initial_rates_deg_s,
-        envisat_elements=config.envisat_elements, chaser_elements=config.panel_elements,
-        E=1.71e11 if config.young_modulus is None else config.young_modulus,
-        envisat_panel_mass=config.envisat_panel_mass_kg, chaser_panel_mass=config.chaser_panel_mass_kg,
-        modes=config.panel_modes,
-    )
+    A template model (the built-in ``chaser`` and ``stack``) takes the section's template keys
+    (given or their defaults) as overrides; any other model file takes none of them.
+    """
+    from ffr.models.spacecraft import spacecraft_from_file
+
+    overrides: dict[str, Any] = {}
+    if config.template_kind is not None:
+        overrides = {key: getattr(config, key) for key, kinds in TEMPLATE_OVERRIDES.items()
+                     if config.template_kind in kinds}
+    given_inertia = config.template_kind is not None or "inertia" in config.given_keys
+    beam_inertia = config.inertia if given_inertia else None
+    try:
+        return spacecraft_from_file(config.model_path, overrides=overrides, beam_inertia=beam_inertia,
+                                    initial_rates_deg_s=config.initial_rates_deg_s)
+    except ModelError as error:
+        raise ScenarioError(f"{PLANT_NODE}.model = {config.model!r}: {error}") from None
 
 
 def integrator_settings(config: PlantConfig):
@@ -246,24 +286,24 @@ def integrator_settings(config: PlantConfig):
 def build_plant(config: PlantConfig) -> tuple[Plant, dict[str, Any]]:
     """The plant of ``config`` and the model's inertia report.
 
-    ``plant: flexible`` gives a ``FlexiblePlant``. ``plant: rigid`` gives a ``RigidPlant`` whose
-    inertia tensor is the flexible model's total inertia about the hub (from its mass matrix,
-    so the comparison isolates the panels' elastic motion), started at the same rates. The
-    report is ``ffr.models.satellites.build(spec).report`` (required vs real inertia).
+    ``plant: flexible`` gives a ``FlexiblePlant`` of the model file. ``plant: rigid`` gives a
+    ``RigidPlant`` whose inertia tensor is the flexible model's total inertia about the hub (from
+    its mass matrix, so the comparison isolates the panels' elastic motion), started at the same
+    rates. The report is the model's (``ffr.models.spacecraft``: required vs real inertia for the
+    satellite template, mass properties for any model).
     """
+    from ffr.models.spacecraft import hub_inertia
     from ffr.plant.flexible import FlexiblePlant
     from ffr.plant.rigid import RigidPlant
-    from ffr.models.satellites import build, model_inertia
 
-    spec = satellite_spec(config)
+    model = spacecraft(config)
     omega0 = np.deg2rad(np.asarray(config.initial_rates_deg_s, dtype=float))
     if config.plant == "flexible":
-        plant = FlexiblePlant(spec, integrator_settings(config))
+        plant = FlexiblePlant(model, integrator_settings(config))
         report = dict(plant.model.report)
     else:
-        model = build(spec)
         report = dict(model.report)
-        inertia = model_inertia(model.system)
+        inertia = hub_inertia(model.system, model.hub_node)
         report["rigid_plant_inertia_kg_m2"] = inertia.tolist()
         plant = RigidPlant(inertia, step=config.dt, omega0_BN_B=omega0)
     report["plant"] = config.plant

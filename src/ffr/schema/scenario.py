@@ -44,6 +44,18 @@ MAX_DURATION_S = 86400.0
 #: spacecraft (Envisat: 3.5 deg/s assumed); the divergence limit stops runs well below it.
 MAX_RATE_DEG_S = 180.0
 
+#: scenario keys that only a ``template: satellite`` model takes, and the template key each sets
+#: (the chaser names its panel ``panel_*``, the stack ``chaser_*``)
+TEMPLATE_OVERRIDES = {
+    "hub_model": {"chaser": "hub_model", "stack": "hub_model"},
+    "panel_elements": {"chaser": "panel_elements", "stack": "chaser_elements"},
+    "envisat_elements": {"stack": "envisat_elements"},
+    "young_modulus": {"chaser": "young_modulus", "stack": "young_modulus"},
+    "chaser_panel_mass_kg": {"chaser": "panel_mass", "stack": "chaser_panel_mass"},
+    "envisat_panel_mass_kg": {"stack": "envisat_panel_mass"},
+    "panel_modes": {"chaser": "modes", "stack": "modes"},
+}
+
 QOS_DEPTH = Key(
     "qos_depth", "int", "keep-last depth of every publisher and subscription of the node",
     default=1000, low=1, high=100000,
@@ -69,26 +81,27 @@ SENSOR_KEYS = (
 )
 
 PLANT_SECTION = Section(PLANT_NODE, (
-    Key("model", "choice", "spacecraft model: chaser (Eq. 18) or the docked stack (Eq. 20)",
-        default="chaser", choices=MODELS),
+    Key("model", "str", "the spacecraft: a built-in model (chaser, Eq. 18; stack, Eq. 20; ...) or a model "
+        "file path, relative to the scenario file or absolute", default="chaser"),
     Key("plant", "choice", "plant kind: the flexible multibody model, or one rigid body with its total inertia",
         default="flexible", choices=PLANT_KINDS),
-    Key("hub_model", "choice", "hub inertia: rigid (completes Eq. 18/20) or lumped point masses (Eqs. 21-23)",
+    Key("hub_model", "choice", "satellite template: hub inertia, rigid (completes Eq. 18/20) or lumped point "
+        "masses (Eqs. 21-23)",
         default="rigid", choices=HUB_MODELS),
     Key("inertia", "choice", "beam mass matrix", default="consistent", choices=INERTIA_OPTIONS),
-    Key("panel_elements", "int", "beam elements of the chaser panel", default=1, low=1, high=50,
+    Key("panel_elements", "int", "satellite template: beam elements of the chaser panel", default=1, low=1, high=50,
         why="without young_modulus only 1, 3 or 5 (Table 1); 50 elements resolve the first panel "
             "modes to 1e-6 and the dense reduction of a panel grows as (6 (n+1))^2"),
-    Key("envisat_elements", "int", "beam elements of Envisat's panel (stack only)", default=5, low=1, high=50,
+    Key("envisat_elements", "int", "satellite template: beam elements of Envisat's panel (stack only)", default=5, low=1, high=50,
         why="as panel_elements"),
-    Key("young_modulus", "float", "panel Young's modulus", "Pa", low=1e6, high=1e14,
+    Key("young_modulus", "float", "satellite template: panel Young's modulus", "Pa", low=1e6, high=1e14,
         default_note="the Table 1 value of the element count for the chaser, 1.71e11 for the stack",
         why="from soft rubber (1e6) to 50 times diamond (1e14, a rigid-limit study); outside that the "
             "panel is not a structure or the step cannot resolve it"),
-    Key("chaser_panel_mass_kg", "float", "chaser panel mass", "kg", default=25.0, low=0.0, high=1e4, low_open=True),
-    Key("envisat_panel_mass_kg", "float", "Envisat panel mass (stack only)", "kg", default=338.0,
+    Key("chaser_panel_mass_kg", "float", "satellite template: chaser panel mass", "kg", default=25.0, low=0.0, high=1e4, low_open=True),
+    Key("envisat_panel_mass_kg", "float", "satellite template: Envisat panel mass (stack only)", "kg", default=338.0,
         low=0.0, high=1e5, low_open=True),
-    Key("panel_modes", "int", "fixed-interface modes kept per panel (0: the full beam model)", default=0,
+    Key("panel_modes", "int", "satellite template: fixed-interface modes kept per panel (0: the full beam model)", default=0,
         low=0, high=20),
     Key("initial_rates_deg_s", "vector", "initial hub body rates", "deg/s", default=[0.0, 0.0, 0.0],
         lengths=(3,), low=-MAX_RATE_DEG_S, high=MAX_RATE_DEG_S, why="see MAX_RATE_DEG_S"),
