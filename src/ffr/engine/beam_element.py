@@ -161,13 +161,15 @@ class BeamSection:
 
     @classmethod
     def solid_square(
-        cls, side: float, E: float, rho: float, poisson: float = 0.3, timoshenko: bool = False
+        cls, side: float, E: float, rho: float, poisson: float = 0.3, timoshenko: bool = False,
+        shear_coefficient: float | None = None, J: float | None = None,
     ) -> BeamSection:
         """Solid square section of side a: A = a^2, Iy = Iz = a^4/12, J = beta a^4.
 
-        beta = 0.140577 from :func:`square_torsion_coefficient`. With ``timoshenko=True`` both
-        shear areas are kappa A with Cowper's rectangle coefficient
-        kappa = 10 (1 + nu) / (12 + 11 nu).
+        beta = 0.140577 from :func:`square_torsion_coefficient` (the exact series; tables round it
+        to 0.1406), or the torsion constant `J` when given. With ``timoshenko=True`` both shear
+        areas are kappa A with Cowper's rectangle coefficient kappa = 10 (1 + nu) / (12 + 11 nu),
+        or the given `shear_coefficient` (which implies Timoshenko).
 
         Raises:
             SectionError: side, E or rho not positive and finite, or poisson outside (-1, 0.5).
@@ -175,12 +177,13 @@ class BeamSection:
         a = _check_positive("side", side)
         nu = _check_poisson(poisson)
         area = a * a
-        shear = 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu) * area if timoshenko else None
+        kappa = _shear_coefficient(shear_coefficient, 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu), timoshenko)
+        shear = kappa * area if kappa is not None else None
         return cls.from_properties(
             A=area,
             Iy=a**4 / 12.0,
             Iz=a**4 / 12.0,
-            J=square_torsion_coefficient() * a**4,
+            J=square_torsion_coefficient() * a**4 if J is None else _check_positive("J", J),
             E=E,
             rho=rho,
             poisson=nu,
@@ -190,12 +193,13 @@ class BeamSection:
 
     @classmethod
     def solid_circle(
-        cls, radius: float, E: float, rho: float, poisson: float = 0.3, timoshenko: bool = False
+        cls, radius: float, E: float, rho: float, poisson: float = 0.3, timoshenko: bool = False,
+        shear_coefficient: float | None = None, J: float | None = None,
     ) -> BeamSection:
-        """Solid circular section: A = pi r^2, Iy = Iz = pi r^4 / 4, J = pi r^4 / 2.
+        """Solid circular section: A = pi r^2, Iy = Iz = pi r^4 / 4, J = pi r^4 / 2 (or `J`).
 
         With ``timoshenko=True`` both shear areas are kappa A with Cowper's circle coefficient
-        kappa = 6 (1 + nu) / (7 + 6 nu).
+        kappa = 6 (1 + nu) / (7 + 6 nu), or the given `shear_coefficient` (which implies Timoshenko).
 
         Raises:
             SectionError: radius, E or rho not positive and finite, or poisson outside (-1, 0.5).
@@ -203,18 +207,30 @@ class BeamSection:
         r = _check_positive("radius", radius)
         nu = _check_poisson(poisson)
         area = math.pi * r * r
-        shear = 6.0 * (1.0 + nu) / (7.0 + 6.0 * nu) * area if timoshenko else None
+        kappa = _shear_coefficient(shear_coefficient, 6.0 * (1.0 + nu) / (7.0 + 6.0 * nu), timoshenko)
+        shear = kappa * area if kappa is not None else None
         return cls.from_properties(
             A=area,
             Iy=math.pi * r**4 / 4.0,
             Iz=math.pi * r**4 / 4.0,
-            J=math.pi * r**4 / 2.0,
+            J=math.pi * r**4 / 2.0 if J is None else _check_positive("J", J),
             E=E,
             rho=rho,
             poisson=nu,
             shear_area_y=shear,
             shear_area_z=shear,
         )
+
+
+def _shear_coefficient(given: float | None, cowper: float, timoshenko: bool) -> float | None:
+    """The shear coefficient kappa of a shaped section: the given one (Timoshenko), Cowper's when
+    only ``timoshenko`` is set, None for Euler-Bernoulli."""
+    if given is not None:
+        kappa = _check_positive("shear_coefficient", given)
+        if kappa > 2.0:
+            raise SectionError(f"shear_coefficient={given!r} is not allowed; allowed: a number in (0, 2]")
+        return kappa
+    return cowper if timoshenko else None
 
 
 def _check_length(length: float) -> float:

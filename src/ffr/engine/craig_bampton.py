@@ -181,7 +181,7 @@ def craig_bampton(
 
 
 def reduce_mesh(
-    mesh: BeamMesh, interface_nodes: list[int], n_modes: int, mass: str = "consistent"
+    mesh: BeamMesh, interface_nodes: list[int], n_modes: int, mass: str = "consistent", rotary: bool = False
 ) -> Superelement:
     """Craig-Bampton superelement of a beam mesh with whole interface nodes (six DOFs each).
 
@@ -190,6 +190,7 @@ def reduce_mesh(
         interface_nodes: mesh node indices; their order sets the order of the reduced vector.
         n_modes: number k of fixed-interface modes (0 for static condensation).
         mass: "consistent" or "lumped" (see :meth:`BeamMesh.mass`).
+        rotary: include the sections' bending rotary inertia (consistent mass only).
 
     Returns:
         The reduced :class:`Superelement`.
@@ -213,7 +214,7 @@ def reduce_mesh(
     n_interior = mesh.n_dof - DOF_PER_NODE * len(nodes)
     _check_n_modes(n_modes, n_interior)
     dofs = np.concatenate([mesh.node_dofs(v) for v in nodes])
-    K_cb, M_cb, T, freqs = craig_bampton(mesh.stiffness(), mesh.mass(kind=mass), dofs, n_modes)
+    K_cb, M_cb, T, freqs = craig_bampton(mesh.stiffness(), mesh.mass(kind=mass, rotary=rotary), dofs, n_modes)
     return Superelement(
         K=K_cb,
         M=M_cb,

@@ -120,8 +120,19 @@ class MultibodySystem:
 
     def add_beam_body(self, name: str, nodes, section: BeamSection, elements_per_segment: int = 1,
                       n_modes: int = 0, frame: int = 0, up=(0.0, 0.0, 1.0), damping=(0.0, 0.0),
-                      inertia: str | None = None, modal_damping: float = 0.0) -> int:
+                      inertia: str | None = None, modal_damping: float = 0.0, rotary_inertia: bool = False,
+                      offsets: dict[int, np.ndarray] | None = None) -> int:
         """A beam superelement through the given interface nodes (straight segments between them).
+
+        ``rotary_inertia`` adds the sections' bending rotary inertia rho I to the consistent mass
+        (Rayleigh beam; with shear areas, the Timoshenko beam's full mass).
+
+        ``offsets`` ({k: d}) attaches the beam's k-th interface point rigidly to node ``nodes[k]``
+        at the offset d (inertial axes at t = 0): the beam starts at x_k + d, and that point moves
+        with the node, u = u_k + theta_k x d (a rigid link, no dummy beam). The reduced matrices
+        are T^T K T and T^T M T with T = [[I, -hat(d)], [0, I]] on that point's six coordinates;
+        the velocity relation v = v_k + w_k x d is exact, so the kinetic energy of rigid motion is
+        kept exactly.
 
         Each segment between consecutive interface nodes is meshed with `elements_per_segment`
         equal beam elements; interior mesh nodes are reduced to `n_modes` fixed-interface modes
@@ -133,10 +144,18 @@ class MultibodySystem:
         if int(elements_per_segment) < 1:
             raise ModelError(f"beam body {name!r}: elements_per_segment={elements_per_segment} must be >= 1")
         nseg = int(elements_per_segment)
-        pts = [self.nodes[idx[0]].position]
+        offsets = {int(k): np.asarray(d, dtype=float).reshape(3) for k, d in (offsets or {}).items()}
+        for k, d in offsets.items():
+            if not 0 <= k < len(idx) or not np.all(np.isfinite(d)):
+                raise ModelError(f"beam body {name!r}: offset of interface point {k} must be 3 finite numbers "
+                                 f"at a point 0..{len(idx) - 1}")
+        if len(set(idx)) != len(idx):
+            raise ModelError(f"beam body {name!r}: interface nodes {idx} repeat a node")
+        points = [self.nodes[n].position + offsets.get(k, np.zeros(3)) for k, n in enumerate(idx)]
+        pts = [points[0]]
         interface = [0]
         for i in range(1, len(idx)):
-            a, b = self.nodes[idx[i - 1]].position, self.nodes[idx[i]].position
+            a, b = points[i - 1], points[i]
             for s in range(1, nseg + 1):
                 pts.append(a + (b - a) * s / nseg)
             interface.append(len(pts) - 1)
@@ -146,9 +165,18 @@ class MultibodySystem:
         mesh = BeamMesh(nodes=pts, elements=elements, sections=section, up=np.asarray(up, dtype=float))
         inertia = self.inertia if inertia is None else inertia
         mass_kind = "consistent" if inertia == "consistent" else "lumped"
-        se = reduce_mesh(mesh, interface, int(n_modes), mass=mass_kind)
-        return self.add_superelement(name, idx, se.K, se.M, n_modes=int(n_modes), frame=frame,
-                                     damping=damping, inertia=inertia, mesh=mesh, transform=se.T,
+        if rotary_inertia and mass_kind != "consistent":
+            raise ModelError(f"beam body {name!r}: rotary_inertia needs the consistent mass matrix (inertia: consistent)")
+        se = reduce_mesh(mesh, interface, int(n_modes), mass=mass_kind, rotary=bool(rotary_inertia))
+        K, M, T = se.K, se.M, se.T
+        if offsets:
+            link = np.eye(K.shape[0])
+            for k, d in offsets.items():
+                d_hat = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+                link[6 * k:6 * k + 3, 6 * k + 3:6 * k + 6] = -d_hat
+            K, M, T = link.T @ K @ link, link.T @ M @ link, T @ link
+        return self.add_superelement(name, idx, K, M, n_modes=int(n_modes), frame=frame,
+                                     damping=damping, inertia=inertia, mesh=mesh, transform=T,
                                      modal_damping=modal_damping,
                                      modal_frequencies_hz=se.fixed_interface_frequencies_hz)
 
@@ -169,8 +197,15 @@ class MultibodySystem:
         self.masses.append(MassData(name or f"mass@{self.nodes[n].name}", [n], 0, Ml, np.eye(3),
                                     quadratic=self.inertia == "consistent"))
 
-    def add_rigid_body(self, node, mass: float, inertia, name: str = "") -> None:
-        """A rigid body on a node: mass and inertia tensor (about the node, in the node frame)."""
+    def add_rigid_body(self, node, mass: float, inertia, name: str = "", offset=(0.0, 0.0, 0.0)) -> None:
+        """A rigid body carried by a node: mass, inertia tensor about its centre of mass and the
+        centre of mass offset c from the node, both in the node frame.
+
+        With the node's velocity v and angular velocity w in its own frame, the body's kinetic
+        energy is 1/2 m |v + w x c|^2 + 1/2 w^T J_c w, so its constant mass matrix on the node's
+        velocity slots is [[m I, -m hat(c)], [m hat(c), J_c - m hat(c) hat(c)]] (the second block
+        row is the parallel-axis theorem: J about the node = J_c + m (|c|^2 I - c c^T)).
+        """
         n = self.node_index(node)
         J = np.asarray(inertia, dtype=float)
         if J.shape == (3,):
@@ -179,9 +214,15 @@ class MultibodySystem:
             raise ModelError(f"rigid body on {node!r}: inertia must be a symmetric positive semi-definite 3x3")
         if mass < 0:
             raise ModelError(f"rigid body on {node!r}: mass {mass} must be >= 0")
+        c = np.asarray(offset, dtype=float).reshape(-1)
+        if c.shape != (3,) or not np.all(np.isfinite(c)):
+            raise ModelError(f"rigid body on {node!r}: offset {offset!r} must be 3 finite numbers [m]")
+        c_hat = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
         Ml = np.zeros((6, 6))
         Ml[:3, :3] = mass * np.eye(3)
-        Ml[3:, 3:] = J
+        Ml[:3, 3:] = -mass * c_hat
+        Ml[3:, :3] = mass * c_hat
+        Ml[3:, 3:] = J - mass * c_hat @ c_hat
         self.masses.append(MassData(name or f"rigid@{self.nodes[n].name}", [n], 0, Ml, np.eye(3),
                                     quadratic=True))
 

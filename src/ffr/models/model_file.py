@@ -247,6 +247,8 @@ class _ModelBuilder:
         self.r = _Reader(source)
         self.sections: dict[str, BeamSection] = {}
         self.system: MultibodySystem | None = None
+        # node name -> (master node name, its position): a node rigidly linked to another
+        self.linked: dict[str, tuple[str, np.ndarray]] = {}
 
     # helpers that turn builder errors into file errors at the item's key path
     def _call(self, path: str, fn, *args, **kwargs):
@@ -263,6 +265,11 @@ class _ModelBuilder:
         if isinstance(value, bool):
             raise self.r.fail(path, f"{value!r} is a YAML boolean (yes/no/on/off are booleans in YAML "
                                     f"1.1): quote the node name; known nodes: {known}")
+        if value in self.linked:
+            master = self.linked[value][0]
+            raise self.r.fail(path, f"node {value!r} is rigidly linked to {master!r} (links): only a beam may end "
+                                    f"there; put masses, loads and constraints on {master!r} (a rigid body takes "
+                                    "an offset)")
         if value not in known:
             raise self.r.fail(path, f"node {value!r} is not defined under 'nodes'; known nodes: {known}")
         return known.index(value)
@@ -296,6 +303,7 @@ class _ModelBuilder:
         settings = read_settings(r, spec)
         t_end = read_t_end(r, spec)
         self._sections(spec.get("sections"))
+        self._links(spec.get("links"))
         self._nodes(spec.get("nodes"))
         self._bodies(spec.get("bodies"))
         self._masses(spec.get("masses"))
@@ -355,19 +363,55 @@ class _ModelBuilder:
         }
         if "timoshenko" in sec:
             material["timoshenko"] = r.key(schema, "timoshenko", sec["timoshenko"], f"{path}.timoshenko")
+        for key in ("shear_coefficient", "J"):
+            if key in sec and shape != "properties":
+                material[key] = r.key(schema, key, sec[key], f"{path}.{key}")
         return self._call(path, build, **geometry, **material)
+
+    def _links(self, value: Any) -> None:
+        """Read `links` (follower -> master names); positions are filled in by _nodes."""
+        self._link_to: dict[str, str] = {}
+        for i, item in enumerate(self.r.sequence(value, "links")):
+            path = f"links[{i}]"
+            self.r.mapping(item, path, model_schema.LINK)
+            follower = self.r.string(item["node"], f"{path}.node")
+            master = self.r.string(item["to"], f"{path}.to")
+            if follower == master or follower in self._link_to:
+                raise self.r.fail(path, f"{follower!r} is linked twice or to itself")
+            self._link_to[follower] = master
 
     def _nodes(self, value: Any) -> None:
         items = self.r.sequence(value, "nodes")
         if not items:
             raise self.r.fail("nodes", "the model needs at least one node")
+        followers: dict[str, tuple[str, np.ndarray]] = {}
         for i, item in enumerate(items):
             path = f"nodes[{i}]"
             self.r.mapping(item, path, model_schema.NODE)
             name = self.r.string(item["name"], f"{path}.name")
             pos = np.array(self.r.key(model_schema.NODE, "position", item["position"], f"{path}.position"))
             rot = self._rotation(item["rotation"], f"{path}.rotation") if "rotation" in item else None
+            if name in self._link_to:
+                # a linked node has no coordinates of its own: it is a point of its master
+                followers[name] = (path, pos)
+                continue
             self._call(path, self.system.add_node, name, pos, rot)
+        known = [n.name for n in self.system.nodes]
+        for follower, master in self._link_to.items():
+            if follower not in followers:
+                raise self.r.fail("links", f"linked node {follower!r} is not defined under 'nodes'")
+            if master not in known:
+                raise self.r.fail("links", f"{follower!r} is linked to {master!r}, which is not a node with "
+                                           f"coordinates of its own; known nodes: {known}")
+            self.linked[follower] = (master, followers[follower][1])
+
+    def _beam_point(self, value: Any, path: str) -> tuple[int, np.ndarray | None]:
+        """A beam's end: (node index, offset from it) for a linked node, (index, None) otherwise."""
+        if isinstance(value, str) and value in self.linked:
+            master, position = self.linked[value]
+            m = self.node(master, path)
+            return m, position - self.system.nodes[m].position
+        return self.node(value, path), None
 
     def _rotation(self, value: Any, path: str) -> np.ndarray:
         if isinstance(value, dict):
@@ -415,6 +459,9 @@ class _ModelBuilder:
                                           f"{path}.modal_damping")
         if "inertia" in item:
             opts["inertia"] = r.choice(item["inertia"], f"{path}.inertia", INERTIA_OPTIONS)
+        if "rotary_inertia" in item:
+            opts["rotary_inertia"] = r.key(model_schema.BEAM, "rotary_inertia", item["rotary_inertia"],
+                                           f"{path}.rotary_inertia")
         return opts
 
     def _beam(self, item: dict, path: str) -> None:
@@ -424,11 +471,15 @@ class _ModelBuilder:
         nodes = r.sequence(item["nodes"], f"{path}.nodes")
         if len(nodes) < 2:
             raise r.fail(f"{path}.nodes", f"{nodes!r} must list at least 2 nodes")
-        idx = [self.node(n, f"{path}.nodes[{j}]") for j, n in enumerate(nodes)]
+        points = [self._beam_point(n, f"{path}.nodes[{j}]") for j, n in enumerate(nodes)]
+        idx = [k for k, _ in points]
         if len(set(idx)) != len(idx):
-            raise r.fail(f"{path}.nodes", f"{nodes!r} lists a node twice")
+            raise r.fail(f"{path}.nodes", f"{nodes!r} lists a node twice (a linked node counts as its master)")
         section = self._section_ref(item["section"], f"{path}.section")
         opts = self._beam_options(item, path)
+        offsets = {j: d for j, (_, d) in enumerate(points) if d is not None}
+        if offsets:
+            opts["offsets"] = offsets
         if "frame" in item:
             opts["frame"] = self._frame(item["frame"], f"{path}.frame", nodes, idx)
         self._call(path, self.system.add_beam_body, name, idx, section, **opts)
@@ -450,14 +501,15 @@ class _ModelBuilder:
         nodes = r.sequence(item["nodes"], f"{path}.nodes")
         if len(nodes) != 2:
             raise r.fail(f"{path}.nodes", f"{nodes!r} must list exactly 2 nodes (root and tip of the chain)")
-        a, b = (self.node(n, f"{path}.nodes[{j}]") for j, n in enumerate(nodes))
+        (a, da), (b, db) = (self._beam_point(n, f"{path}.nodes[{j}]") for j, n in enumerate(nodes))
         if a == b:
             raise r.fail(f"{path}.nodes", f"{nodes!r}: root and tip must be different nodes")
         n_el = r.key(model_schema.BEAM_CHAIN, "elements", item["elements"], f"{path}.elements")
         section = self._section_ref(item["section"], f"{path}.section")
         opts = self._beam_options(item, path)
         sys = self.system
-        xa, xb = sys.nodes[a].position, sys.nodes[b].position
+        xa = sys.nodes[a].position + (da if da is not None else 0.0)
+        xb = sys.nodes[b].position + (db if db is not None else 0.0)
         if np.linalg.norm(xb - xa) == 0.0:
             raise r.fail(f"{path}.nodes", f"{nodes!r}: root and tip are at the same position")
         chain = [a]
@@ -467,8 +519,13 @@ class _ModelBuilder:
                                     sys.nodes[a].rotation.copy()))
         chain.append(b)
         for k in range(n_el):
+            ends = {}
+            if k == 0 and da is not None:
+                ends[0] = da
+            if k == n_el - 1 and db is not None:
+                ends[1] = db
             self._call(path, sys.add_beam_body, f"{name}_{k + 1}", [chain[k], chain[k + 1]], section,
-                       **opts)
+                       **opts, **({"offsets": ends} if ends else {}))
 
     def _masses(self, value: Any) -> None:
         r = self.r
@@ -490,8 +547,12 @@ class _ModelBuilder:
                 if not np.allclose(J, J.T) or np.any(np.linalg.eigvalsh(J) < -1e-12):
                     raise r.fail(f"{path}.inertia", f"{item['inertia']!r} must be a symmetric positive "
                                                     "semi-definite inertia tensor")
-                self._call(path, self.system.add_rigid_body, node, mass, J, name=label)
+                offset = r.key(model_schema.MASS, "offset", item.get("offset", [0.0, 0.0, 0.0]), f"{path}.offset")
+                self._call(path, self.system.add_rigid_body, node, mass, J, name=label, offset=offset)
             else:
+                if "offset" in item:
+                    raise r.fail(f"{path}.offset", f"{item['offset']!r}: an offset needs a rigid body (give its "
+                                                   "inertia about the centre of mass); a point mass sits on its node")
                 if isinstance(raw, list):
                     m = r.vector(raw, f"{path}.mass")
                     if np.any(m < 0):

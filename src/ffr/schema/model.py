@@ -38,6 +38,7 @@ TOP_LEVEL = Section("(top level)", (
     Key("bodies", "str", "beam bodies and chains (list, see `bodies[i]`)"),
     Key("masses", "str", "point masses and rigid bodies on nodes (list, see `masses[i]`)"),
     Key("joints", "str", "spherical joints (list, see `joints[i]`)"),
+    Key("links", "str", "rigid links: a node that is a point of another node (list, see `links[i]`)"),
     Key("constraints", "str", "fixed node coordinates (list, see `constraints[i]`)"),
     Key("prescribed", "str", "prescribed rotations and translations (list, see `prescribed[i]`)"),
     Key("loads", "str", "forces and torques on nodes (list, see `loads[i]`)"),
@@ -68,12 +69,20 @@ SECTION_COMMON = (
         low=-1.0, high=0.5, low_open=True, high_open=True, why="the range of a stable isotropic material"),
     Key("timoshenko", "bool", "include shear deformation (Timoshenko beam)", default=False),
 )
+_SHAPED = (
+    Key("shear_coefficient", "float", "Timoshenko shear coefficient kappa (shear area kappa A); implies "
+        "timoshenko", low=0.0, high=2.0, low_open=True,
+        default_note="Cowper's: 6 (1 + nu) / (7 + 6 nu) for a circle, 10 (1 + nu) / (12 + 11 nu) for a square",
+        why="kappa of real sections lies between 0.4 and 1.2"),
+    Key("J", "float", "torsion constant instead of the shape's exact one", "m^4", low=0.0, high=1e8,
+        low_open=True, default_note="pi r^4 / 2 (circle), 0.140577 a^4 (square; tables round it to 0.1406)"),
+)
 SECTION_CIRCLE = Section("sections.<name> (shape: circle)", SECTION_COMMON + (
     Key("radius", "float", "radius of the solid circle", required=True, **_LENGTH),
-), description="a solid circular section")
+) + _SHAPED, description="a solid circular section")
 SECTION_SQUARE = Section("sections.<name> (shape: square)", SECTION_COMMON + (
     Key("side", "float", "side of the solid square", required=True, **_LENGTH),
-), description="a solid square section")
+) + _SHAPED, description="a solid square section")
 _PROP = dict(low=0.0, high=1e8, low_open=True)
 SECTION_PROPERTIES = Section("sections.<name> (shape: properties)", SECTION_COMMON + (
     Key("A", "float", "area", "m^2", required=True, **_PROP),
@@ -106,6 +115,8 @@ _BEAM_COMMON = (
     Key("damping", "str", "Rayleigh damping {alpha (1/s), beta (s)}, each >= 0"),
     Key("modal_damping", "float", "damping ratio of every kept mode", default=0.0, low=0.0, high=10.0),
     Key("inertia", "choice", "this body's beam mass matrix", choices=("consistent", "lumped")),
+    Key("rotary_inertia", "bool", "add the sections' bending rotary inertia rho I (consistent mass only)",
+        default=False),
 )
 BEAM = Section("bodies[i] (type: beam)", _BEAM_COMMON + (
     Key("frame", "str", "the floating-frame node: a position in `nodes` or one of its names; default 0"),
@@ -124,13 +135,19 @@ MASS = Section("masses[i]", (
     Key("node", "str", "node the mass sits on", required=True),
     Key("mass", "vector", "mass, or one mass per axis without `inertia`", "kg", required=True, lengths=(3,),
         scalar_ok=True, low=0.0, high=1e9),
-    Key("inertia", "vector", "inertia about the node: 3 principal moments or a 3x3 matrix (rows)", "kg m^2",
-        lengths=(3,), low=-1e12, high=1e12),
-), description="a point mass or a rigid body on a node")
+    Key("inertia", "vector", "inertia about the centre of mass, in the node frame: 3 principal moments or a "
+        "3x3 matrix (rows)", "kg m^2", lengths=(3,), low=-1e12, high=1e12),
+    Key("offset", "vector", "centre of mass offset from the node, in the node frame (rigid body only)", "m",
+        lengths=(3,), default=[0.0, 0.0, 0.0], low=-1e4, high=1e4),
+), description="a point mass or a rigid body on a node (a rigid body has an inertia)")
 JOINT = Section("joints[i]", (
     Key("type", "choice", "joint type", required=True, choices=("spherical",)),
     Key("nodes", "str", "[master, follower]: the follower shares the master's position", required=True),
 ), description="a joint between two nodes")
+LINK = Section("links[i]", (
+    Key("node", "str", "the linked node: it has no coordinates of its own; beams may end there", required=True),
+    Key("to", "str", "the node it is rigidly attached to (at their offset at t = 0)", required=True),
+), description="a rigid link, e.g. an appendage root offset from the hub centre without a stiff dummy beam")
 CONSTRAINT = Section("constraints[i]", (
     Key("node", "str", "node", required=True),
     Key("fix", "str", "all, translation, rotation, or a list of x, y, z, rx, ry, rz", required=True),
@@ -195,7 +212,7 @@ SATELLITE_TEMPLATE = Section("template: satellite", (
 SHARED_TEMPLATE_KEYS = ("template", "name", "description", "integrator", "t_end", "outputs")
 
 SECTIONS = (TOP_LEVEL, INTEGRATOR, SECTION_CIRCLE, SECTION_SQUARE, SECTION_PROPERTIES, NODE, BEAM, BEAM_CHAIN,
-            DAMPING, MASS, JOINT, CONSTRAINT, PRESCRIBED, LOAD, INITIAL, RIGID_ROTATION, NODE_VELOCITY, OUTPUTS,
+            DAMPING, MASS, JOINT, LINK, CONSTRAINT, PRESCRIBED, LOAD, INITIAL, RIGID_ROTATION, NODE_VELOCITY, OUTPUTS,
             SATELLITE_TEMPLATE)
 
 
