@@ -22,19 +22,26 @@ sections:
 
 nodes:
   - {name: hub, position: [0.0, 0.0, 0.0]}
-  - {name: tip_plus_y, position: [0.0, 6.0, 0.0]}
-  - {name: tip_minus_y, position: [0.0, -6.0, 0.0]}
+  # the panel roots sit on the hub's faces, 1 m from its centre; they are rigid points of the hub
+  - {name: root_plus_y, position: [0.0, 1.0, 0.0]}
+  - {name: root_minus_y, position: [0.0, -1.0, 0.0]}
+  - {name: tip_plus_y, position: [0.0, 7.0, 0.0]}
+  - {name: tip_minus_y, position: [0.0, -7.0, 0.0]}
+
+links:
+  - {node: root_plus_y, to: hub}
+  - {node: root_minus_y, to: hub}
 
 bodies:
   # up: the local y axis of each beam section points along the inertial x axis, so Iz (bending in
   # the local x-y plane) is the stiffness for the tip moving along x
-  - {name: panel_plus_y, type: beam, nodes: [hub, tip_plus_y], section: panel, elements_per_segment: 6,
+  - {name: panel_plus_y, type: beam, nodes: [root_plus_y, tip_plus_y], section: panel, elements_per_segment: 6,
      modes: 4, up: [1.0, 0.0, 0.0]}
-  - {name: panel_minus_y, type: beam, nodes: [hub, tip_minus_y], section: panel, elements_per_segment: 6,
+  - {name: panel_minus_y, type: beam, nodes: [root_minus_y, tip_minus_y], section: panel, elements_per_segment: 6,
      modes: 4, up: [1.0, 0.0, 0.0]}
 
 masses:
-  # the hub: a rigid body on the hub node (its centre of mass), principal inertia in kg m^2
+  # the hub: a rigid body on the hub node, its centre of mass there; principal inertia about it, kg m^2
   - {name: hub_body, node: hub, mass: 900.0, inertia: [800.0, 700.0, 500.0]}
 
 outputs:
