@@ -8,6 +8,7 @@ ffr_plant_node:
     plant: flexible
     initial_rates_deg_s: [2.0, 2.0, 2.0]
     dt: 0.001
+    rho_inf: 0.9
     duration_s: 150.0
     settle_rate_tol_deg_s: 0.01
     settle_angle_tol_deg: 0.1

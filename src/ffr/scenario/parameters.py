@@ -37,9 +37,6 @@ MODELS = scenario_schema.MODELS
 TIMING_MODES = scenario_schema.TIMING_MODES
 FAULT_POLICIES = scenario_schema.FAULT_POLICIES
 
-#: Keys any node may carry for its ROS plumbing (besides ``*_topic`` names).
-ROS_NODE_KEYS = frozenset({"use_sim_time", "qos_depth"})
-
 #: The keys a scenario file may give the plant section (node-only keys excluded).
 PLANT_KEYS = frozenset(k.name for k in PLANT_SECTION.file_keys())
 
@@ -311,18 +308,6 @@ def build_plant(config: PlantConfig) -> tuple[Plant, dict[str, Any]]:
     return plant, report
 
 
-def ros_extra_keys(parameters: dict[str, dict[str, Any]]) -> set[str]:
-    """Keys of the guidance and controller sections that only their ROS nodes read (topics, QoS)."""
-    extra: set[str] = set(ROS_NODE_KEYS)
-    for node in (GUIDANCE_NODE, CONTROLLER_NODE):
-        for key, value in parameters.get(node, {}).items():
-            if isinstance(key, str) and key.endswith("_topic"):
-                if not isinstance(value, str) or not value or any(c.isspace() for c in value):
-                    raise ScenarioError(f"{node}.{key} = {value!r} is not allowed; allowed: a ROS topic name (non-empty, no spaces)")
-                extra.add(key)
-    return extra
-
-
 def build_scenario(parameters: dict[str, Any]) -> Scenario:
     """Check every section of a parameter file (node name -> section) and build the control system.
 
@@ -334,7 +319,7 @@ def build_scenario(parameters: dict[str, Any]) -> Scenario:
     control = build_control_system(
         {PLANT_NODE: sections[PLANT_NODE], GUIDANCE_NODE: sections[GUIDANCE_NODE],
          CONTROLLER_NODE: sections[CONTROLLER_NODE]},
-        plant_step=config.dt, extra_allowed=ros_extra_keys(sections),
+        plant_step=config.dt,
     )
     ratio = config.duration_s / control.control_dt
     if abs(ratio - round(ratio)) > 1e-9 * ratio:
