@@ -24,6 +24,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from ffr.loop.closed_loop import AttitudeController
+from ffr.gnc.gain_design import GAIN_PRESETS, J_CHASER, J_STACK, GainPreset, design_gains
 from ffr.gnc.guidance import (
     J_TARGET_ENVISAT,
     Guidance,
@@ -43,69 +44,12 @@ from ffr.errors import ParameterError
 from ffr.schema.keys import Section
 from ffr.schema.scenario import CONTROLLER_SECTION, GUIDANCE_SECTION, PLANT_SECTION, SECTIONS, SENSOR_KEY_NAMES
 
-J_CHASER = np.array([1521.0, 1322.0, 560.0])      # kg m^2, Eq. (18)
-J_STACK = np.array([130521.0, 27282.0, 134251.0])  # kg m^2, Eq. (20)
-
 LAWS = CONTROLLER_SECTION["law"].choices
 STRATEGIES = CONTROLLER_SECTION["strategy"].choices
 #: The section whose ``sensor_*`` keys configure the sensor model (the plant emulates the sensors).
 SENSOR_SECTION = PLANT_SECTION.name
 SENSOR_KEYS = SENSOR_KEY_NAMES
 
-
-
-@dataclass(frozen=True)
-class GainPreset:
-    """Design point for one vehicle: model inertia and loop bandwidths (see docs/control.md).
-
-    Attributes:
-        inertia: principal moments, kg m^2.
-        bandwidth: full-state natural frequency omega_n, rad/s.
-        rate_bandwidth: rate-loop bandwidth omega_r (K_r = J omega_r), rad/s.
-        damping: damping ratio zeta of the full-state loop.
-        switch_threshold_deg_s, return_threshold_deg_s: mode-switch thresholds.
-    """
-
-    inertia: np.ndarray
-    bandwidth: float
-    rate_bandwidth: float
-    damping: float
-    switch_threshold_deg_s: float
-    return_threshold_deg_s: float
-
-
-# The chaser panel bends at about 0.5 Hz (3.1 rad/s), the stack's first panel mode at >= 0.05 Hz
-# (0.31 rad/s): both presets put the loops a decade below their vehicle's first bending mode.
-GAIN_PRESETS: dict[str, GainPreset] = {
-    "chaser": GainPreset(J_CHASER, bandwidth=0.3, rate_bandwidth=0.3, damping=0.9,
-                         switch_threshold_deg_s=2.0, return_threshold_deg_s=4.0),
-    "stack": GainPreset(J_STACK, bandwidth=0.03, rate_bandwidth=0.03, damping=0.9,
-                        switch_threshold_deg_s=0.2, return_threshold_deg_s=0.4),
-}
-
-
-def design_gains(inertia: np.ndarray, bandwidth: float, damping: float, rate_bandwidth: float) -> dict[str, np.ndarray]:
-    """Per-axis gains placing every law's closed-loop poles at omega_n, zeta on each principal axis.
-
-    With J the principal moments (a diagonal inertia) and the rigid-body model:
-
-    * PD (Eq. 27): K_p = J omega_n^2 (N m/rad), K_d = 2 zeta omega_n J (N m s/rad);
-    * NDI (Eq. 28): K_p = omega_n^2 (1/s^2), K_d = 2 zeta omega_n (1/s);
-    * INDI (Eqs. 33-35): K_d = 2 zeta omega_n (inner, 1/s), K_p = omega_n / (2 zeta) (outer,
-      1/s), so K_d K_p = omega_n^2; the inner loop is 4 zeta^2 times faster than the outer;
-    * rate (P): K_r = J omega_r (N m s/rad), a first-order rate loop of bandwidth omega_r.
-    """
-    j = np.diag(inertia) if np.ndim(inertia) == 2 else np.asarray(inertia, dtype=float)
-    wn, zeta, wr = float(bandwidth), float(damping), float(rate_bandwidth)
-    return {
-        "pd_kp": j * wn**2,
-        "pd_kd": 2.0 * zeta * wn * j,
-        "ndi_kp": np.full(3, wn**2),
-        "ndi_kd": np.full(3, 2.0 * zeta * wn),
-        "indi_kp": np.full(3, wn / (2.0 * zeta)),
-        "indi_kd": np.full(3, 2.0 * zeta * wn),
-        "rate_kr": j * wr,
-    }
 
 
 class _Reader:
