@@ -422,10 +422,15 @@ def test_guidance_factory_builds_every_profile():
     """Each profile name builds the matching guidance class and answers reference(0)."""
     for profile, extra in (("synchronisation", {}), ("detumbling", {"angle_reference": "none"}),
                            ("detumbling_reorientation", {"commanded_pseudo_angles_deg": [0.0, 5.0, 0.0]}),
-                           ("reorientation", {"commanded_pseudo_angles_deg": [0.0, 5.0, 0.0]})):
+                           ("reorientation", {"commanded_pseudo_angles_deg": [0.0, 5.0, 0.0]}),
+                           ("hold", {}),
+                           ("slew", {"slew_target_q": [0.0, 0.1, 0.0, 1.0], "slew_rate_limit_deg_s": 1.0,
+                                     "slew_accel_limit_deg_s2": 0.1}),
+                           ("rate_track", {"rate_profile_deg_s": [0.0, 0.1, 0.0, 0.0]})):
         guidance = build_guidance({"profile": profile, **extra})
         guidance.observe(_state())
-        assert guidance.reference(0.0).phase in ("synchronisation", "detumbling", "reorientation")
+        assert guidance.reference(0.0).phase in ("synchronisation", "detumbling", "reorientation", "attitude_hold",
+                                                 "slew", "rate_track")
 
 
 @pytest.mark.parametrize("key, value", [

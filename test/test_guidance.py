@@ -25,6 +25,9 @@ from ffr.gnc.guidance import (
     SynchronisationGuidance,
     TorqueFreeTarget,
 )
+from ffr.gnc.hold import HoldGuidance
+from ffr.gnc.rate_track import RateProfile, RateTrackGuidance
+from ffr.gnc.slew import SlewGuidance
 from ffr.plant.interface import HubState
 
 RNG = np.random.default_rng(20190107)
@@ -265,6 +268,10 @@ def _profiles() -> list:
         DetumblingGuidance('hold'),
         DetumblingGuidance('none'),
         DetumblingReorientationGuidance(theta_cmd),
+        # the vehicle-independent profiles latch their start from the first observed state
+        HoldGuidance(),
+        SlewGuidance(quat_from_rotation_vector(theta_cmd), np.deg2rad(1.0), np.deg2rad(0.1)),
+        RateTrackGuidance(RateProfile([0.0, 10.0], np.deg2rad([[0.0, 0.0, 0.0], [1.0, -0.5, 0.2]]))),
     ]
 
 
@@ -272,7 +279,8 @@ def _profiles() -> list:
 def test_state_independent_flag_says_whether_observations_change_the_reference(profile):
     """A profile flagged state_independent gives the same reference(t) whatever it observed
     (the guidance node computes it a tick ahead); the others are changed by some observation
-    (a slow hub latches the held attitude or ends the detumbling phase)."""
+    (a slow hub latches the held attitude or ends the detumbling phase; hold, slew and rate_track
+    start from the first state they observe)."""
     twin = type(profile).__new__(type(profile))
     twin.__dict__ = {k: (v.copy() if hasattr(v, 'copy') else v) for k, v in profile.__dict__.items()}
     slow = _observed(np.deg2rad([0.001, -0.002, 0.001]), np.deg2rad([7.0, 3.0, -4.0]), 1.0)

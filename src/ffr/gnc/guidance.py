@@ -28,7 +28,9 @@ from ffr.errors import GuidanceError
 
 J_TARGET_ENVISAT = np.array([16969.0, 124700.0, 129077.0])  # kg m^2, principal, Eq. (17)
 
-PROFILES = ("synchronisation", "detumbling", "detumbling_reorientation", "reorientation")
+#: Every profile name; the vehicle-independent ones (hold, slew, rate_track) are in their own
+#: modules (``ffr.gnc.hold``, ``ffr.gnc.slew``, ``ffr.gnc.rate_track``).
+PROFILES = ("synchronisation", "detumbling", "detumbling_reorientation", "reorientation", "hold", "slew", "rate_track")
 
 
 
@@ -256,6 +258,9 @@ class DetumblingGuidance:
     (so any angle error is zero and a full-state law only brakes); at the first observation below
     the threshold the pseudo angles and attitude are latched and held from then on (phase
     ``attitude_hold``). ``angle_reference="none"``: theta_R is NaN on every axis (rate control only).
+
+    Any vehicle: nothing here depends on the target (Envisat) or on an inertia; the profile reads
+    only the measured hub state and the rate threshold.
     """
 
     state_independent = False  # the held attitude is latched from an observed state

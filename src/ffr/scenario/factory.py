@@ -10,7 +10,7 @@ that no component reads (a typo must not silently fall back to a default).
 
 Every key's type, unit, range and default is in ``ffr.schema.scenario``; this module adds the
 rules that tie keys together (the preset's derived defaults, hysteresis, a required reorientation
-command, a positive-definite inertia).
+or slew command, a positive-definite inertia).
 
 Units follow the parameter names: ``_deg``, ``_deg_s``, ``_deg_s2`` for angles and rates as a
 person writes them; gains, inertias, torques and times in SI.
@@ -33,6 +33,9 @@ from ffr.gnc.guidance import (
     ReorientationGuidance,
     SynchronisationGuidance,
 )
+from ffr.gnc.hold import HoldGuidance
+from ffr.gnc.rate_track import RateProfile, RateTrackGuidance
+from ffr.gnc.slew import SlewGuidance
 from ffr.gnc.laws.indi import INDIController
 from ffr.gnc.mode_switch import ModeSwitchController
 from ffr.gnc.laws.ndi import NDIController
@@ -42,14 +45,21 @@ from ffr.gnc.saturation import Saturation
 from ffr.plant.sensors import SensorModel
 from ffr.errors import ParameterError
 from ffr.schema.keys import Section
-from ffr.schema.scenario import CONTROLLER_SECTION, GUIDANCE_SECTION, PLANT_SECTION, SECTIONS, SENSOR_KEY_NAMES
+from ffr.schema.scenario import (
+    CONTROLLER_SECTION,
+    GUIDANCE_SECTION,
+    MAX_DURATION_S,
+    MAX_RATE_DEG_S,
+    PLANT_SECTION,
+    SECTIONS,
+    SENSOR_KEY_NAMES,
+)
 
 LAWS = CONTROLLER_SECTION["law"].choices
 STRATEGIES = CONTROLLER_SECTION["strategy"].choices
 #: The section whose ``sensor_*`` keys configure the sensor model (the plant emulates the sensors).
 SENSOR_SECTION = PLANT_SECTION.name
 SENSOR_KEYS = SENSOR_KEY_NAMES
-
 
 
 class _Reader:
@@ -96,6 +106,13 @@ class _Reader:
             )
         return matrix
 
+    def required(self, key: str, why: str) -> Any:
+        """The checked value of `key`; a missing one is refused naming it, `why` and what is allowed."""
+        if not self.has(key):
+            item = self.section[key]
+            raise ParameterError(f"{self.section.name}.{key} is required {why}; allowed: {item.allowed()}")
+        return self.get(key)
+
 
 def refuse_sensor_keys(params: dict[str, Any] | None, section: str = "controller_node") -> None:
     """Refuse ``sensor_*`` keys in a section other than the plant's, saying where they belong now.
@@ -123,12 +140,15 @@ def refuse_sensor_keys(params: dict[str, Any] | None, section: str = "controller
 def build_guidance(params: dict[str, Any] | None, extra_allowed: Iterable[str] = ()) -> Guidance:
     """Guidance profile from the ``guidance_node`` parameters.
 
-    Keys: profile (synchronisation | detumbling | detumbling_reorientation | reorientation),
-    target_inertia (3 or 9, kg m^2, Eq. 17 default), target_rates_deg_s (3, default 3.5 on every
-    axis), initial_attitude_q (x, y, z, w), initial_pseudo_angles_deg (3),
+    Keys: profile (synchronisation | detumbling | detumbling_reorientation | reorientation | hold |
+    slew | rate_track), target_inertia (3 or 9, kg m^2, Eq. 17 default), target_rates_deg_s (3,
+    default 3.5 on every axis), initial_attitude_q (x, y, z, w), initial_pseudo_angles_deg (3),
     commanded_pseudo_angles_deg (3, required for the reorientation profiles), angle_reference
     (hold | none, detumbling), phase_rate_threshold_deg_s (> 0), propagation_rtol,
-    propagation_atol.
+    propagation_atol; slew_target_q (x, y, z, w), slew_rate_limit_deg_s and
+    slew_accel_limit_deg_s2 (all three required for slew); rate_profile_deg_s (breakpoints
+    [t, wx, wy, wz] flattened, required for rate_track). Only synchronisation uses a target (and
+    so Envisat's inertia by default); the other profiles work for any vehicle.
     """
     r = _Reader(GUIDANCE_SECTION, params, extra_allowed)
     profile = r.get("profile")
@@ -158,19 +178,46 @@ def build_guidance(params: dict[str, Any] | None, extra_allowed: Iterable[str] =
             raise ParameterError(
                 f"guidance_node.propagation_rtol/atol = {rtol!r}/{atol!r} is not allowed; allowed: values in (0, 1e-3)"
             )
-        guidance = SynchronisationGuidance(rates, np.diag(matrix), q0, theta0, rtol, atol)
-    elif profile == "detumbling":
-        mode = r.get("angle_reference")
-        guidance = DetumblingGuidance(mode, threshold)
-    else:
-        if not r.has("commanded_pseudo_angles_deg"):
-            raise ParameterError(f"guidance_node.commanded_pseudo_angles_deg is required for profile {profile!r}; allowed: 3 numbers (deg)")
-        command = np.deg2rad(r.array("commanded_pseudo_angles_deg"))
-        if profile == "reorientation":
-            guidance = ReorientationGuidance(command, q0, theta0)
-        else:
-            guidance = DetumblingReorientationGuidance(command, q0, theta0, threshold)
-    return guidance
+        return SynchronisationGuidance(rates, np.diag(matrix), q0, theta0, rtol, atol)
+    if profile == "detumbling":
+        return DetumblingGuidance(r.get("angle_reference"), threshold)
+    if profile == "hold":
+        return HoldGuidance(q0, theta0)
+    if profile == "slew":
+        why = "for profile 'slew'"
+        target = np.asarray(r.required("slew_target_q", why), dtype=float)
+        if np.linalg.norm(target) < 1e-6:
+            raise ParameterError(f"guidance_node.slew_target_q = {target.tolist()!r} is not allowed; allowed: a "
+                                 "non-zero quaternion (x, y, z, w)")
+        rate_limit = np.deg2rad(r.required("slew_rate_limit_deg_s", why))
+        accel_limit = np.deg2rad(r.required("slew_accel_limit_deg_s2", why))
+        return SlewGuidance(target, rate_limit, accel_limit, q0, theta0)
+    if profile == "rate_track":
+        return RateTrackGuidance(_rate_profile(r.required("rate_profile_deg_s", "for profile 'rate_track'")), q0, theta0)
+    if not r.has("commanded_pseudo_angles_deg"):
+        raise ParameterError(f"guidance_node.commanded_pseudo_angles_deg is required for profile {profile!r}; allowed: 3 numbers (deg)")
+    command = np.deg2rad(r.array("commanded_pseudo_angles_deg"))
+    if profile == "reorientation":
+        return ReorientationGuidance(command, q0, theta0)
+    return DetumblingReorientationGuidance(command, q0, theta0, threshold)
+
+
+def _rate_profile(flat: list[float]) -> RateProfile:
+    """The ``rate_profile_deg_s`` breakpoints (t s, wx, wy, wz deg/s, flattened) as a ``RateProfile``.
+
+    Raises:
+        ParameterError: unless the first time is 0, the times increase strictly up to
+            ``MAX_DURATION_S`` and every rate is within +/-``MAX_RATE_DEG_S``.
+    """
+    rows = np.asarray(flat, dtype=float).reshape(-1, 4)
+    times, rates = rows[:, 0], rows[:, 1:]
+    where = f"guidance_node.rate_profile_deg_s = {list(flat)!r} is not allowed; allowed: "
+    if times[0] != 0.0 or np.any(np.diff(times) <= 0.0) or times[-1] > MAX_DURATION_S:
+        raise ParameterError(where + f"breakpoint times (every 4th number, s) starting at 0 and increasing strictly, "
+                                     f"at most {MAX_DURATION_S:g} s; got times {times.tolist()!r}")
+    if np.any(np.abs(rates) > MAX_RATE_DEG_S):
+        raise ParameterError(where + f"rates within +/-{MAX_RATE_DEG_S:g} deg/s")
+    return RateProfile(times, np.deg2rad(rates))
 
 
 def build_controller(params: dict[str, Any] | None, extra_allowed: Iterable[str] = ()) -> AttitudeController:

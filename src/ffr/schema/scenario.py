@@ -31,7 +31,7 @@ HUB_MODELS = ("rigid", "lumped")
 INERTIA_OPTIONS = ("consistent", "lumped")
 TIMING_MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold_last", "zero_torque", "stop")
-PROFILES = ("synchronisation", "detumbling", "detumbling_reorientation", "reorientation")
+PROFILES = ("synchronisation", "detumbling", "detumbling_reorientation", "reorientation", "hold", "slew", "rate_track")
 LAWS = ("pd", "ndi", "indi")
 STRATEGIES = ("rate_then_full_state", "full_state", "rate_only")
 GAIN_PRESETS = ("chaser", "stack")
@@ -43,6 +43,12 @@ MAX_DURATION_S = 86400.0
 #: Highest body rate anywhere (deg/s): half a turn per second is far beyond any tumbling
 #: spacecraft (Envisat: 3.5 deg/s assumed); the divergence limit stops runs well below it.
 MAX_RATE_DEG_S = 180.0
+#: Highest commanded angular acceleration (deg/s^2): half a turn per second squared. The chaser's
+#: 50 N m on its smallest moment (560 kg m^2) gives 5 deg/s^2; a larger command is a typo.
+MAX_ACCEL_DEG_S2 = 180.0
+#: Most breakpoints of a rate_track profile: a ROS parameter holds no nested list, so the
+#: profile is one flat list of 4 numbers per breakpoint, and the schema lists each allowed length.
+MAX_RATE_BREAKPOINTS = 32
 
 QOS_DEPTH = Key(
     "qos_depth", "int", "keep-last depth of every publisher and subscription of the node",
@@ -146,19 +152,37 @@ PLANT_SECTION = Section(PLANT_NODE, (
 ), topic_keys=True, description="the plant: model, integrator, run length, success criterion, sensors, timing")
 
 GUIDANCE_SECTION = Section(GUIDANCE_NODE, (
-    Key("profile", "choice", "guidance profile", default="synchronisation", choices=PROFILES),
+    Key("profile", "choice", "guidance profile (hold, slew, rate_track and detumbling need no target: any "
+        "vehicle)", default="synchronisation", choices=PROFILES),
     Key("target_inertia", "vector", "principal inertia of the tumbling target (3, or a diagonal 3x3 as 9)",
         "kg m^2", lengths=(3, 9), low=0.0, high=1e9, default_note="Envisat's, Eq. 17",
         why="the moments must also satisfy the triangle inequality"),
     Key("target_rates_deg_s", "vector", "initial body rates of the target", "deg/s", default=[3.5, 3.5, 3.5],
         lengths=(3,), low=-MAX_RATE_DEG_S, high=MAX_RATE_DEG_S,
         why="see MAX_RATE_DEG_S; the propagation's step count grows with the rate"),
-    Key("initial_attitude_q", "vector", "initial reference attitude quaternion (x, y, z, w), normalised on use",
+    Key("initial_attitude_q", "vector", "initial reference attitude quaternion (x, y, z, w), normalised on use "
+        "(hold, slew, rate_track: the start assumed until the first state is observed)",
         default=[0.0, 0.0, 0.0, 1.0], lengths=(4,), low=-1e6, high=1e6, why="must not be zero"),
     Key("initial_pseudo_angles_deg", "vector", "initial reference pseudo Euler angles", "deg",
         default=[0.0, 0.0, 0.0], lengths=(3,), low=-1e6, high=1e6),
     Key("commanded_pseudo_angles_deg", "vector", "commanded pseudo Euler angles of a reorientation", "deg",
         lengths=(3,), low=-1e6, high=1e6, default_note="required for the reorientation profiles"),
+    Key("slew_target_q", "vector", "slew: commanded attitude quaternion (x, y, z, w) of the body relative to "
+        "inertial, normalised on use; reached the short way round", lengths=(4,), low=-1e6, high=1e6,
+        default_note="required for profile slew", why="must not be zero"),
+    Key("slew_rate_limit_deg_s", "float", "slew: largest rate of the eigen-axis rotation", "deg/s",
+        low=0.0, high=MAX_RATE_DEG_S, low_open=True, default_note="required for profile slew",
+        why="see MAX_RATE_DEG_S"),
+    Key("slew_accel_limit_deg_s2", "float", "slew: largest angular acceleration of the eigen-axis rotation",
+        "deg/s^2", low=0.0, high=MAX_ACCEL_DEG_S2, low_open=True, default_note="required for profile slew",
+        why="see MAX_ACCEL_DEG_S2: the chaser's 50 N m on 560 kg m^2 gives 5 deg/s^2"),
+    Key("rate_profile_deg_s", "vector", "rate_track: body-rate breakpoints [t, wx, wy, wz] flattened into one "
+        "list (t in s from the first observed state, first t = 0, increasing; rates in deg/s); linear between "
+        "breakpoints, held after the last", "s, deg/s",
+        lengths=tuple(range(4, 4 * MAX_RATE_BREAKPOINTS + 1, 4)), low=-MAX_RATE_DEG_S, high=MAX_DURATION_S,
+        default_note="required for profile rate_track",
+        why=f"a ROS parameter holds no list of rows, so 4 numbers per breakpoint, at most {MAX_RATE_BREAKPOINTS} "
+            "breakpoints; the builder checks times in [0, MAX_DURATION_S] and rates within +/-MAX_RATE_DEG_S"),
     Key("angle_reference", "choice", "detumbling: hold the attitude reached, or no angle reference",
         default="hold", choices=("hold", "none")),
     Key("phase_rate_threshold_deg_s", "float", "rate below which a detumbling phase ends", "deg/s",
