@@ -9,7 +9,8 @@ Contract:
    and in docs/control.md.
 2. The per-axis inertia of the design is ``design_inertia(J)``: the diagonal of the tensor in
    body axes (not its eigenvalues), because the laws act per body axis (see there why).
-3. ``GAIN_PRESETS`` holds the paper's two design points (chaser, stack).
+3. ``GAIN_PRESETS`` holds the paper's two design points (chaser, stack); a scenario may instead
+   design from the plant model's inertia (``gain_preset: model``, ``ffr.scenario.factory``).
 """
 
 from __future__ import annotations

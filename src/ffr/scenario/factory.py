@@ -9,8 +9,8 @@ nodes build the same objects from the same file. Every value is checked: a bad o
 that no component reads (a typo must not silently fall back to a default).
 
 Every key's type, unit, range and default is in ``ffr.schema.scenario``; this module adds the
-rules that tie keys together (the preset's derived defaults, hysteresis, a required reorientation
-or slew command, a positive-definite inertia).
+rules that tie keys together (the preset's derived defaults, the keys ``gain_preset: model``
+requires, hysteresis, a required reorientation or slew command, a positive-definite inertia).
 
 Units follow the parameter names: ``_deg``, ``_deg_s``, ``_deg_s2`` for angles and rates as a
 person writes them; gains, inertias, torques and times in SI.
@@ -18,13 +18,13 @@ person writes them; gains, inertias, torques and times in SI.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Iterable
 
 import numpy as np
 
 from ffr.loop.closed_loop import AttitudeController
-from ffr.gnc.gain_design import GAIN_PRESETS, J_CHASER, J_STACK, GainPreset, design_gains
+from ffr.gnc.gain_design import GAIN_KEYS, GAIN_PRESETS, J_CHASER, J_STACK, GainPreset, design_gains, design_inertia
 from ffr.gnc.guidance import (
     J_TARGET_ENVISAT,
     Guidance,
@@ -60,6 +60,11 @@ STRATEGIES = CONTROLLER_SECTION["strategy"].choices
 #: The section whose ``sensor_*`` keys configure the sensor model (the plant emulates the sensors).
 SENSOR_SECTION = PLANT_SECTION.name
 SENSOR_KEYS = SENSOR_KEY_NAMES
+#: ``gain_preset: model``: the gains are designed from the plant model's inertia (see ``build_controller``).
+MODEL_PRESET = "model"
+#: The keys ``gain_preset: model`` needs (the thresholds only with the switching strategy).
+MODEL_DESIGN_KEYS = ("bandwidth_rad_s", "damping_ratio", "rate_bandwidth_rad_s")
+MODEL_THRESHOLD_KEYS = ("switch_threshold_deg_s", "return_threshold_deg_s")
 
 
 class _Reader:
@@ -97,14 +102,7 @@ class _Reader:
         return np.asarray(self.get(key, default), dtype=float).copy()
 
     def inertia(self, key: str, default: Any) -> np.ndarray:
-        arr = self.array(key, default)
-        matrix = np.diag(arr) if arr.shape == (3,) else arr.reshape(3, 3)
-        if np.max(np.abs(matrix - matrix.T)) > 1e-9 * np.max(np.abs(matrix)) or np.min(np.linalg.eigvalsh(matrix)) <= 0.0:
-            raise ParameterError(
-                f"{self.section.name}.{key} = {self.values.get(key)!r} is not allowed; allowed: 3 positive principal "
-                "moments or a symmetric positive-definite 3x3 matrix (9 numbers, row major), kg m^2"
-            )
-        return matrix
+        return inertia_tensor(self.get(key, default), f"{self.section.name}.{key}")
 
     def required(self, key: str, why: str) -> Any:
         """The checked value of `key`; a missing one is refused naming it, `why` and what is allowed."""
@@ -112,6 +110,27 @@ class _Reader:
             item = self.section[key]
             raise ParameterError(f"{self.section.name}.{key} is required {why}; allowed: {item.allowed()}")
         return self.get(key)
+
+
+def inertia_tensor(value: Any, where: str) -> np.ndarray:
+    """(3, 3) inertia from 3 moments (diagonal), 9 numbers (row major) or a 3x3 array, kg m^2.
+
+    Raises:
+        ParameterError: naming `where` unless the tensor is finite, symmetric and positive definite.
+    """
+    arr = np.asarray(value, dtype=float)
+    if arr.shape == (3,):
+        arr = np.diag(arr)
+    elif arr.size == 9:
+        arr = arr.reshape(3, 3)
+    if (arr.shape != (3, 3) or not np.all(np.isfinite(arr)) or np.max(np.abs(arr - arr.T)) > 1e-9 * np.max(np.abs(arr))
+            or np.min(np.linalg.eigvalsh(arr)) <= 0.0):
+        shown = value.tolist() if hasattr(value, "tolist") else value
+        raise ParameterError(
+            f"{where} = {shown!r} is not allowed; allowed: 3 positive principal moments or a symmetric "
+            "positive-definite 3x3 matrix (9 numbers, row major), kg m^2"
+        )
+    return arr.copy()
 
 
 def refuse_sensor_keys(params: dict[str, Any] | None, section: str = "controller_node") -> None:
@@ -220,51 +239,137 @@ def _rate_profile(flat: list[float]) -> RateProfile:
     return RateProfile(times, np.deg2rad(rates))
 
 
-def build_controller(params: dict[str, Any] | None, extra_allowed: Iterable[str] = ()) -> AttitudeController:
+def build_controller(params: dict[str, Any] | None, extra_allowed: Iterable[str] = (),
+                     model_inertia: np.ndarray | None = None) -> AttitudeController:
     """Control law (with its mode switch) from the ``controller_node`` parameters.
 
     Keys: strategy (rate_then_full_state | full_state | rate_only), law (pd | ndi | indi),
-    gain_preset (chaser | stack), model_inertia (3 or 9, kg m^2), bandwidth_rad_s,
+    gain_preset (chaser | stack | model), model_inertia (3 or 9, kg m^2), bandwidth_rad_s,
     rate_bandwidth_rad_s, damping_ratio, pd_kp, pd_kd, ndi_kp, ndi_kd, indi_kp, indi_kd, rate_kr
     (3 each, overriding the designed gains), pd_feedforward (none | reference),
     reference_feedforward (bool, NDI/INDI), switch_metric (max_abs | norm),
     switch_threshold_deg_s, return_threshold_deg_s. Saturation and rate keys are read by
     ``build_saturation`` and ``control_period``. ``sensor_*`` keys are refused with a message
     that they belong in the ``ffr_plant_node`` section (``refuse_sensor_keys``).
+
+    ``model_inertia`` (3x3 or 3, kg m^2) is the plant model's inertia about the hub, passed by
+    the caller; it is read with ``gain_preset: model`` only (see ``controller_design``).
+    """
+    return controller_design(params, extra_allowed, model_inertia)[0]
+
+
+def _vehicle_design(r: _Reader, strategy: str, model_inertia: np.ndarray | None) -> tuple[np.ndarray, GainPreset]:
+    """The laws' inertia tensor and the design point (bandwidths, damping, thresholds) of the section."""
+    name = r.get("gain_preset")
+    if name != MODEL_PRESET:
+        preset = GAIN_PRESETS[name]
+        inertia = r.inertia("model_inertia", preset.inertia.tolist())
+        return inertia, GainPreset(
+            inertia=inertia, bandwidth=r.get("bandwidth_rad_s", preset.bandwidth),
+            rate_bandwidth=r.get("rate_bandwidth_rad_s", preset.rate_bandwidth),
+            damping=r.get("damping_ratio", preset.damping),
+            switch_threshold_deg_s=r.get("switch_threshold_deg_s", preset.switch_threshold_deg_s),
+            return_threshold_deg_s=r.get("return_threshold_deg_s", preset.return_threshold_deg_s),
+        )
+    if r.has("model_inertia"):
+        inertia = r.inertia("model_inertia", None)
+    elif model_inertia is not None:
+        inertia = inertia_tensor(model_inertia, "model_inertia (the plant model's inertia about the hub)")
+    else:
+        raise ParameterError(
+            "controller_node.gain_preset = 'model' needs the model's inertia: it comes from the plant model (the "
+            "caller passes its inertia about the hub, build_control_system(..., model_inertia=J)) or from "
+            "controller_node.model_inertia; neither was given; allowed: controller_node.model_inertia as 3 principal "
+            "moments or 9 numbers (row major), kg m^2, or gain_preset chaser or stack"
+        )
+    why = "with gain_preset 'model'"
+    values = {key: r.required(key, why) for key in MODEL_DESIGN_KEYS}
+    if strategy == "rate_then_full_state":
+        values.update({key: r.required(key, why + " and strategy 'rate_then_full_state'") for key in MODEL_THRESHOLD_KEYS})
+    else:
+        # No mode switch happens: the thresholds, if given, are checked and otherwise unused.
+        values["switch_threshold_deg_s"] = r.get("switch_threshold_deg_s", 1.0)
+        values["return_threshold_deg_s"] = r.get("return_threshold_deg_s", 2.0 * values["switch_threshold_deg_s"])
+    return inertia, GainPreset(
+        inertia=inertia, bandwidth=values["bandwidth_rad_s"], rate_bandwidth=values["rate_bandwidth_rad_s"],
+        damping=values["damping_ratio"], switch_threshold_deg_s=values["switch_threshold_deg_s"],
+        return_threshold_deg_s=values["return_threshold_deg_s"],
+    )
+
+
+def controller_design(params: dict[str, Any] | None, extra_allowed: Iterable[str] = (),
+                      model_inertia: np.ndarray | None = None) -> tuple[AttitudeController, dict[str, list[float]]]:
+    """The controller of ``build_controller`` and the gains it actually uses.
+
+    The design point is the ``gain_preset``:
+
+    * ``chaser`` / ``stack``: the paper's inertia (Eq. 18 / 20) and bandwidths; each of
+      ``model_inertia``, ``bandwidth_rad_s``, ``rate_bandwidth_rad_s``, ``damping_ratio`` and the
+      thresholds in the file replaces the preset's value; the ``model_inertia`` argument is not
+      used (a preset run does not change with the plant model).
+    * ``model``: the inertia is ``controller_node.model_inertia`` when the file gives it, else the
+      ``model_inertia`` argument (the plant model's inertia about the hub); without either the
+      build is refused saying so. ``bandwidth_rad_s``, ``damping_ratio`` and
+      ``rate_bandwidth_rad_s`` are required, and with strategy ``rate_then_full_state`` also
+      ``switch_threshold_deg_s`` and ``return_threshold_deg_s`` (no rule derives a threshold from
+      the vehicle: it depends on the reference, see docs/control.md).
+
+    The gains are ``design_gains`` of the design point, on the diagonal of the inertia tensor in
+    body axes (``ffr.gnc.gain_design.design_inertia``); an explicit ``pd_kp`` ... ``rate_kr``
+    replaces the designed vector. The laws themselves use the full tensor.
+
+    Returns:
+        (controller, gains): gains maps each gain key of the laws the controller runs
+        (``rate_kr`` unless the strategy is ``full_state``; the full-state law's two keys unless it
+        is ``rate_only``) to its 3 values after overrides, plus ``model_inertia_kg_m2`` (the 9
+        numbers of the tensor the laws use, row major), ``design_inertia_kg_m2`` (its diagonal,
+        the design's), ``bandwidth_rad_s``, ``damping_ratio``, ``rate_bandwidth_rad_s`` (one
+        number each) and, with strategy ``rate_then_full_state``, ``switch_threshold_deg_s`` and
+        ``return_threshold_deg_s``.
     """
     refuse_sensor_keys(params)
     r = _Reader(CONTROLLER_SECTION, params, extra_allowed)
     strategy = r.get("strategy")
     law_name = r.get("law")
-    preset = GAIN_PRESETS[r.get("gain_preset")]
-    inertia = r.inertia("model_inertia", preset.inertia.tolist())
-    bandwidth = r.get("bandwidth_rad_s", preset.bandwidth)
-    rate_bandwidth = r.get("rate_bandwidth_rad_s", preset.rate_bandwidth)
-    damping = r.get("damping_ratio", preset.damping)
-    gains = design_gains(inertia, bandwidth, damping, rate_bandwidth)
-    for key in list(gains):
+    inertia, point = _vehicle_design(r, strategy, model_inertia)
+    gains = design_gains(inertia, point.bandwidth, point.damping, point.rate_bandwidth)
+    for key in GAIN_KEYS:
         gains[key] = r.array(key, gains[key].tolist())
+    used: list[str] = []
+    if strategy != "full_state":
+        used.append("rate_kr")
+    if strategy != "rate_only":
+        used += [f"{law_name}_kp", f"{law_name}_kd"]
+    record: dict[str, list[float]] = {key: gains[key].tolist() for key in used}
+    record["model_inertia_kg_m2"] = inertia.reshape(9).tolist()
+    record["design_inertia_kg_m2"] = design_inertia(inertia).tolist()
+    record["bandwidth_rad_s"] = [float(point.bandwidth)]
+    record["damping_ratio"] = [float(point.damping)]
+    record["rate_bandwidth_rad_s"] = [float(point.rate_bandwidth)]
+
     rate_law = RateController(gains["rate_kr"])
     if strategy == "rate_only":
-        return rate_law
+        return rate_law, record
     if law_name == "pd":
-        feedforward = r.get("pd_feedforward")
-        law = PDController(gains["pd_kp"], gains["pd_kd"], feedforward, inertia)
+        law = PDController(gains["pd_kp"], gains["pd_kd"], r.get("pd_feedforward"), inertia)
     elif law_name == "ndi":
         law = NDIController(gains["ndi_kp"], gains["ndi_kd"], inertia, r.get("reference_feedforward"))
     else:
         law = INDIController(gains["indi_kp"], gains["indi_kd"], inertia, r.get("reference_feedforward"))
-    metric = r.get("switch_metric")
-    switch = r.get("switch_threshold_deg_s", preset.switch_threshold_deg_s)
-    back = r.get("return_threshold_deg_s", preset.return_threshold_deg_s)
+    switch, back = point.switch_threshold_deg_s, point.return_threshold_deg_s
     if back <= switch:
         raise ParameterError(
             f"controller_node.return_threshold_deg_s = {back!r} is not allowed; allowed: a rate above "
             f"switch_threshold_deg_s = {switch!r} (hysteresis)"
         )
-    return ModeSwitchController(
-        rate_law, law, np.deg2rad(switch), np.deg2rad(back), metric, full_state_from_start=(strategy == "full_state"),
+    if strategy == "rate_then_full_state":
+        record["switch_threshold_deg_s"] = [float(switch)]
+        record["return_threshold_deg_s"] = [float(back)]
+    controller = ModeSwitchController(
+        rate_law, law, np.deg2rad(switch), np.deg2rad(back), r.get("switch_metric"),
+        full_state_from_start=(strategy == "full_state"),
     )
+    return controller, record
 
 
 def build_saturation(params: dict[str, Any] | None) -> Saturation:
@@ -322,10 +427,14 @@ class ControlSystem:
     saturation: Saturation
     sensor: SensorModel
     control_dt: float
+    #: The gains actually used, per law key, with the inertia and bandwidths of the design
+    #: (``controller_design``), for the run summaries.
+    gains: dict[str, list[float]] = field(default_factory=dict)
 
 
 def build_control_system(
     parameters: dict[str, Any], plant_step: float = 1e-3, extra_allowed: Iterable[str] = (),
+    model_inertia: np.ndarray | None = None,
 ) -> ControlSystem:
     """All four components and the control period from a parameter file's node sections.
 
@@ -334,17 +443,22 @@ def build_control_system(
     rest of it is ``ffr.scenario.parameters``'s to check). Each section may be bare or
     ``{ros__parameters: ...}``. A ``sensor_*`` key in the controller section is refused.
     ``extra_allowed`` names keys that the ROS nodes themselves read (topic names, QoS, ...) and
-    that the unknown-key check must therefore accept in either section.
+    that the unknown-key check must therefore accept in either section. ``model_inertia`` is the
+    plant model's 3x3 inertia about the hub, used by ``gain_preset: model`` unless the controller
+    section gives its own (``controller_design``); ``gains`` records the gains actually used.
     """
     if not isinstance(parameters, dict):
         raise ParameterError(f"parameters must map node names to sections; got {parameters!r}")
     guidance_params = parameters.get("guidance_node")
     controller_params = parameters.get("controller_node")
     sensor_params = parameters.get(SENSOR_SECTION)
+    guidance = build_guidance(guidance_params, extra_allowed)
+    controller, gains = controller_design(controller_params, extra_allowed, model_inertia)
     return ControlSystem(
-        guidance=build_guidance(guidance_params, extra_allowed),
-        controller=build_controller(controller_params, extra_allowed),
+        guidance=guidance,
+        controller=controller,
         saturation=build_saturation(controller_params),
         sensor=build_sensor(sensor_params),
         control_dt=control_period(controller_params, plant_step),
+        gains=gains,
     )

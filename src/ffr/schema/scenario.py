@@ -34,7 +34,7 @@ FAULT_POLICIES = ("hold_last", "zero_torque", "stop")
 PROFILES = ("synchronisation", "detumbling", "detumbling_reorientation", "reorientation", "hold", "slew", "rate_track")
 LAWS = ("pd", "ndi", "indi")
 STRATEGIES = ("rate_then_full_state", "full_state", "rate_only")
-GAIN_PRESETS = ("chaser", "stack")
+GAIN_PRESETS = ("chaser", "stack", "model")
 RATE_ERROR_METRICS = ("max_abs", "norm")
 
 #: The largest simulated run: one day. Every run keeps its time series in memory, about 0.5 kB
@@ -209,17 +209,20 @@ _GAIN = dict(kind="vector", lengths=(3,), low=0.0, high=1e12, low_open=True,
 CONTROLLER_SECTION = Section(CONTROLLER_NODE, (
     Key("strategy", "choice", "control strategy", default="rate_then_full_state", choices=STRATEGIES),
     Key("law", "choice", "full-state control law", default="indi", choices=LAWS),
-    Key("gain_preset", "choice", "vehicle design point of the gains (inertia, bandwidths, thresholds)",
-        default="chaser", choices=GAIN_PRESETS),
+    Key("gain_preset", "choice", "vehicle design point of the gains (inertia, bandwidths, thresholds): the "
+        "paper's chaser or stack, or model (the plant model's inertia with the bandwidths, damping and thresholds "
+        "given here)", default="chaser", choices=GAIN_PRESETS),
     Key("model_inertia", "vector", "controller's model inertia: 3 principal moments, or a symmetric "
         "positive-definite 3x3 as 9 numbers (row major)", "kg m^2", lengths=(3, 9), low=-1e9, high=1e9,
-        default_note="the gain preset's"),
+        default_note="the gain preset's; with gain_preset model the plant model's inertia about the hub (this "
+        "key wins when given)"),
     Key("bandwidth_rad_s", "float", "full-state loop natural frequency", "rad/s", low=0.0, high=100.0,
-        low_open=True, default_note="the gain preset's"),
+        low_open=True, default_note="the gain preset's; required with gain_preset model"),
     Key("rate_bandwidth_rad_s", "float", "rate loop bandwidth", "rad/s", low=0.0, high=100.0, low_open=True,
-        default_note="the gain preset's", why="at 100 Hz control a loop above 100 rad/s is not sampled"),
+        default_note="the gain preset's; required with gain_preset model",
+        why="at 100 Hz control a loop above 100 rad/s is not sampled"),
     Key("damping_ratio", "float", "full-state loop damping ratio", low=0.0, high=10.0, low_open=True,
-        default_note="the gain preset's"),
+        default_note="the gain preset's; required with gain_preset model"),
     Key(name="pd_kp", description="PD proportional gains (Eq. 27)", unit="N m/rad", **_GAIN),
     Key(name="pd_kd", description="PD derivative gains (Eq. 27)", unit="N m s/rad", **_GAIN),
     Key(name="ndi_kp", description="NDI proportional gains (Eq. 28)", unit="1/s^2", **_GAIN),
@@ -232,9 +235,11 @@ CONTROLLER_SECTION = Section(CONTROLLER_NODE, (
     Key("switch_metric", "choice", "rate-error size the mode switch compares", default="max_abs",
         choices=RATE_ERROR_METRICS),
     Key("switch_threshold_deg_s", "float", "rate error below which full-state control starts", "deg/s",
-        low=0.0, high=MAX_RATE_DEG_S, low_open=True, default_note="the gain preset's"),
+        low=0.0, high=MAX_RATE_DEG_S, low_open=True,
+        default_note="the gain preset's; required with gain_preset model and strategy rate_then_full_state"),
     Key("return_threshold_deg_s", "float", "rate error above which rate control returns (above the switch "
-        "threshold)", "deg/s", low=0.0, high=MAX_RATE_DEG_S, low_open=True, default_note="the gain preset's"),
+        "threshold)", "deg/s", low=0.0, high=MAX_RATE_DEG_S, low_open=True,
+        default_note="the gain preset's; required with gain_preset model and strategy rate_then_full_state"),
     Key("torque_limit_nm", "vector", "actuator torque limit per body axis, or one for all", "N m", default=50.0,
         lengths=(3,), scalar_ok=True, low=0.0, high=math.inf, low_open=True, allow_inf=True),
     Key("control_rate_hz", "float", "control rate (its period is whole plant steps)", "Hz", default=100.0,
