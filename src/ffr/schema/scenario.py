@@ -31,10 +31,10 @@ HUB_MODELS = ("rigid", "lumped")
 INERTIA_OPTIONS = ("consistent", "lumped")
 TIMING_MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold_last", "zero_torque", "stop")
-PROFILES = ("synchronisation", "detumbling", "detumbling_reorientation", "reorientation")
+PROFILES = ("synchronisation", "detumbling", "detumbling_reorientation", "reorientation", "hold", "slew", "rate_track")
 LAWS = ("pd", "ndi", "indi")
 STRATEGIES = ("rate_then_full_state", "full_state", "rate_only")
-GAIN_PRESETS = ("chaser", "stack")
+GAIN_PRESETS = ("chaser", "stack", "model")
 RATE_ERROR_METRICS = ("max_abs", "norm")
 
 #: The largest simulated run: one day. Every run keeps its time series in memory, about 0.5 kB
@@ -43,6 +43,12 @@ MAX_DURATION_S = 86400.0
 #: Highest body rate anywhere (deg/s): half a turn per second is far beyond any tumbling
 #: spacecraft (Envisat: 3.5 deg/s assumed); the divergence limit stops runs well below it.
 MAX_RATE_DEG_S = 180.0
+#: Highest commanded angular acceleration (deg/s^2): half a turn per second squared. The chaser's
+#: 50 N m on its smallest moment (560 kg m^2) gives 5 deg/s^2; a larger command is a typo.
+MAX_ACCEL_DEG_S2 = 180.0
+#: Most breakpoints of a rate_track profile: a ROS parameter holds no nested list, so the
+#: profile is one flat list of 4 numbers per breakpoint, and the schema lists each allowed length.
+MAX_RATE_BREAKPOINTS = 32
 
 #: scenario keys that only a ``template: satellite`` model takes, and the template key each sets
 #: (the chaser names its panel ``panel_*``, the stack ``chaser_*``)
@@ -159,19 +165,37 @@ PLANT_SECTION = Section(PLANT_NODE, (
 ), topic_keys=True, description="the plant: model, integrator, run length, success criterion, sensors, timing")
 
 GUIDANCE_SECTION = Section(GUIDANCE_NODE, (
-    Key("profile", "choice", "guidance profile", default="synchronisation", choices=PROFILES),
+    Key("profile", "choice", "guidance profile (hold, slew, rate_track and detumbling need no target: any "
+        "vehicle)", default="synchronisation", choices=PROFILES),
     Key("target_inertia", "vector", "principal inertia of the tumbling target (3, or a diagonal 3x3 as 9)",
         "kg m^2", lengths=(3, 9), low=0.0, high=1e9, default_note="Envisat's, Eq. 17",
         why="the moments must also satisfy the triangle inequality"),
     Key("target_rates_deg_s", "vector", "initial body rates of the target", "deg/s", default=[3.5, 3.5, 3.5],
         lengths=(3,), low=-MAX_RATE_DEG_S, high=MAX_RATE_DEG_S,
         why="see MAX_RATE_DEG_S; the propagation's step count grows with the rate"),
-    Key("initial_attitude_q", "vector", "initial reference attitude quaternion (x, y, z, w), normalised on use",
+    Key("initial_attitude_q", "vector", "initial reference attitude quaternion (x, y, z, w), normalised on use "
+        "(hold, slew, rate_track: the start assumed until the first state is observed)",
         default=[0.0, 0.0, 0.0, 1.0], lengths=(4,), low=-1e6, high=1e6, why="must not be zero"),
     Key("initial_pseudo_angles_deg", "vector", "initial reference pseudo Euler angles", "deg",
         default=[0.0, 0.0, 0.0], lengths=(3,), low=-1e6, high=1e6),
     Key("commanded_pseudo_angles_deg", "vector", "commanded pseudo Euler angles of a reorientation", "deg",
         lengths=(3,), low=-1e6, high=1e6, default_note="required for the reorientation profiles"),
+    Key("slew_target_q", "vector", "slew: commanded attitude quaternion (x, y, z, w) of the body relative to "
+        "inertial, normalised on use; reached the short way round", lengths=(4,), low=-1e6, high=1e6,
+        default_note="required for profile slew", why="must not be zero"),
+    Key("slew_rate_limit_deg_s", "float", "slew: largest rate of the eigen-axis rotation", "deg/s",
+        low=0.0, high=MAX_RATE_DEG_S, low_open=True, default_note="required for profile slew",
+        why="see MAX_RATE_DEG_S"),
+    Key("slew_accel_limit_deg_s2", "float", "slew: largest angular acceleration of the eigen-axis rotation",
+        "deg/s^2", low=0.0, high=MAX_ACCEL_DEG_S2, low_open=True, default_note="required for profile slew",
+        why="see MAX_ACCEL_DEG_S2: the chaser's 50 N m on 560 kg m^2 gives 5 deg/s^2"),
+    Key("rate_profile_deg_s", "vector", "rate_track: body-rate breakpoints [t, wx, wy, wz] flattened into one "
+        "list (t in s from the first observed state, first t = 0, increasing; rates in deg/s); linear between "
+        "breakpoints, held after the last", "s, deg/s",
+        lengths=tuple(range(4, 4 * MAX_RATE_BREAKPOINTS + 1, 4)), low=-MAX_RATE_DEG_S, high=MAX_DURATION_S,
+        default_note="required for profile rate_track",
+        why=f"a ROS parameter holds no list of rows, so 4 numbers per breakpoint, at most {MAX_RATE_BREAKPOINTS} "
+            "breakpoints; the builder checks times in [0, MAX_DURATION_S] and rates within +/-MAX_RATE_DEG_S"),
     Key("angle_reference", "choice", "detumbling: hold the attitude reached, or no angle reference",
         default="hold", choices=("hold", "none")),
     Key("phase_rate_threshold_deg_s", "float", "rate below which a detumbling phase ends", "deg/s",
@@ -198,17 +222,20 @@ _GAIN = dict(kind="vector", lengths=(3,), low=0.0, high=1e12, low_open=True,
 CONTROLLER_SECTION = Section(CONTROLLER_NODE, (
     Key("strategy", "choice", "control strategy", default="rate_then_full_state", choices=STRATEGIES),
     Key("law", "choice", "full-state control law", default="indi", choices=LAWS),
-    Key("gain_preset", "choice", "vehicle design point of the gains (inertia, bandwidths, thresholds)",
-        default="chaser", choices=GAIN_PRESETS),
+    Key("gain_preset", "choice", "vehicle design point of the gains (inertia, bandwidths, thresholds): the "
+        "paper's chaser or stack, or model (the plant model's inertia with the bandwidths, damping and thresholds "
+        "given here)", default="chaser", choices=GAIN_PRESETS),
     Key("model_inertia", "vector", "controller's model inertia: 3 principal moments, or a symmetric "
         "positive-definite 3x3 as 9 numbers (row major)", "kg m^2", lengths=(3, 9), low=-1e9, high=1e9,
-        default_note="the gain preset's"),
+        default_note="the gain preset's; with gain_preset model the plant model's inertia about the hub (this "
+        "key wins when given)"),
     Key("bandwidth_rad_s", "float", "full-state loop natural frequency", "rad/s", low=0.0, high=100.0,
-        low_open=True, default_note="the gain preset's"),
+        low_open=True, default_note="the gain preset's; required with gain_preset model"),
     Key("rate_bandwidth_rad_s", "float", "rate loop bandwidth", "rad/s", low=0.0, high=100.0, low_open=True,
-        default_note="the gain preset's", why="at 100 Hz control a loop above 100 rad/s is not sampled"),
+        default_note="the gain preset's; required with gain_preset model",
+        why="at 100 Hz control a loop above 100 rad/s is not sampled"),
     Key("damping_ratio", "float", "full-state loop damping ratio", low=0.0, high=10.0, low_open=True,
-        default_note="the gain preset's"),
+        default_note="the gain preset's; required with gain_preset model"),
     Key(name="pd_kp", description="PD proportional gains (Eq. 27)", unit="N m/rad", **_GAIN),
     Key(name="pd_kd", description="PD derivative gains (Eq. 27)", unit="N m s/rad", **_GAIN),
     Key(name="ndi_kp", description="NDI proportional gains (Eq. 28)", unit="1/s^2", **_GAIN),
@@ -221,9 +248,11 @@ CONTROLLER_SECTION = Section(CONTROLLER_NODE, (
     Key("switch_metric", "choice", "rate-error size the mode switch compares", default="max_abs",
         choices=RATE_ERROR_METRICS),
     Key("switch_threshold_deg_s", "float", "rate error below which full-state control starts", "deg/s",
-        low=0.0, high=MAX_RATE_DEG_S, low_open=True, default_note="the gain preset's"),
+        low=0.0, high=MAX_RATE_DEG_S, low_open=True,
+        default_note="the gain preset's; required with gain_preset model and strategy rate_then_full_state"),
     Key("return_threshold_deg_s", "float", "rate error above which rate control returns (above the switch "
-        "threshold)", "deg/s", low=0.0, high=MAX_RATE_DEG_S, low_open=True, default_note="the gain preset's"),
+        "threshold)", "deg/s", low=0.0, high=MAX_RATE_DEG_S, low_open=True,
+        default_note="the gain preset's; required with gain_preset model and strategy rate_then_full_state"),
     Key("torque_limit_nm", "vector", "actuator torque limit per body axis, or one for all", "N m", default=50.0,
         lengths=(3,), scalar_ok=True, low=0.0, high=math.inf, low_open=True, allow_inf=True),
     Key("control_rate_hz", "float", "control rate (its period is whole plant steps)", "Hz", default=100.0,
