@@ -25,11 +25,11 @@ controller_node:
   ros__parameters:
     strategy: rate_then_full_state
     law: pd
-    # Gains placed on the model's inertia about the hub (ffr-sim inspect prints it): K_p = J w_n^2,
-    # K_d = 2 zeta w_n J, K_r = J w_r, with the loops a decade below the first panel mode (0.30 Hz,
-    # 1.9 rad/s): w_n = w_r = 0.19 rad/s, zeta = 0.9 (docs/control.md).
-    gain_preset: chaser
-    model_inertia: [3080.0, 700.2, 2780.0]
+    # Gains placed on the model's own inertia about the hub (gain_preset: model; ffr-sim inspect
+    # prints the inertia): K_p = J w_n^2, K_d = 2 zeta w_n J, K_r = J w_r per body axis, with the
+    # loops a decade below the first panel mode (0.30 Hz, 1.9 rad/s): w_n = w_r = 0.19 rad/s,
+    # zeta = 0.9 (docs/control.md). summary.json records the gains used (controller_gains).
+    gain_preset: model
     bandwidth_rad_s: 0.19
     rate_bandwidth_rad_s: 0.19
     damping_ratio: 0.9

@@ -10,9 +10,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
-from scenario_runs import run_scenario  # noqa: E402
+from scenario_runs import assert_same_series, run_scenario  # noqa: E402
 
 from ffr.engine.simulation import Simulation, linearised_frequencies_hz  # noqa: E402
+from ffr.loop.batch import load_timeseries, run_from_params  # noqa: E402
 from ffr.models.spacecraft import spacecraft_from_file  # noqa: E402
 from ffr_bag.bag_io import open_bag_reader  # noqa: E402
 from ffr_ros.processes import domain_id_for  # noqa: E402
@@ -55,3 +56,7 @@ def test_example_settles_through_the_ros_graph(tmp_path):
     assert counts['/plant/state'] == counts['/controller/torque'] == 15001
     for name in ('rates.png', 'torques.png', 'tip_deflections.png'):
         assert (tmp_path / 'run' / name).stat().st_size > 0
+    # gain_preset: model: the run's copy carries the model's inertia, and the ROS run is the batch run
+    batch = run_from_params(SCENARIO, tmp_path / 'batch')
+    assert summary['controller_gains'] == batch.summary['controller_gains']
+    assert_same_series(load_timeseries(tmp_path / 'run' / 'timeseries.npz'), batch.series, 15001)

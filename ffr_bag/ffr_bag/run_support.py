@@ -25,7 +25,8 @@ from ffr.loop.closed_loop import summarise
 from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 from ffr.errors import ParameterError, ScenarioError
 from ffr.models.satellites import inertia_warnings
-from ffr.scenario.parameters import Scenario, build_scenario, load_parameter_file, looks_like_path
+from ffr.scenario.parameters import (Scenario, body_inertia, build_scenario, load_parameter_file, looks_like_path,
+                                    needs_model_inertia, parse_plant_section)
 from ffr.schema.scenario import PLANT_SECTION
 from ffr.schema.yaml_files import parse_yaml_text, read_text_file
 from ffr_bag.bag_io import BagReadError, open_bag_reader
@@ -105,7 +106,12 @@ def prepare(params_path: Path, out_path: Path, duration_s: float | None, mode: s
     model = plant.get('model') if isinstance(plant, dict) else None
     # a model file named relative to the scenario file must still be found from the copy's folder
     relative_model = isinstance(model, str) and looks_like_path(model) and not Path(model).expanduser().is_absolute()
-    if duration_s is None and mode is None and not relative_model:
+    # gain_preset: model designs on the plant model's inertia: the controller node cannot build the
+    # model, so the run's copy carries the inertia the batch runner computes from the same file
+    sections = load_parameter_file(params_path)
+    inertia = body_inertia(parse_plant_section(sections['ffr_plant_node'], sections['controller_node'])) \
+        if needs_model_inertia(sections) else None
+    if duration_s is None and mode is None and not relative_model and inertia is None:
         out_path.write_text(text)
         return
     section = content.setdefault('ffr_plant_node', {}).setdefault('ros__parameters', {})
@@ -113,6 +119,10 @@ def prepare(params_path: Path, out_path: Path, duration_s: float | None, mode: s
     if relative_model:
         section['model'] = str((params_path.resolve().parent / model).resolve())
         overrides.append(f'model={section["model"]}')
+    if inertia is not None:
+        controller = content.setdefault('controller_node', {}).setdefault('ros__parameters', {})
+        controller['model_inertia'] = [float(v) for v in np.asarray(inertia).reshape(9)]
+        overrides.append('controller_node.model_inertia from the model file (gain_preset: model)')
     if duration_s is not None:
         section['duration_s'] = float(duration_s)
         overrides.append(f'duration_s={float(duration_s)!r}')

@@ -208,8 +208,11 @@ def scenario_keys(scenario: Scenario) -> dict[str, Any]:
         "criterion": asdict(config.criterion),
         "model": config.model,
         "plant": config.plant,
-        "hub_model": config.hub_model,
+        "hub_model": config.hub_model if config.template_kind is not None else None,
         "initial_rates_deg_s": list(config.initial_rates_deg_s),
+        # the gains the controller actually runs with (after the preset, the model's inertia and
+        # any gain given in the file)
+        "controller_gains": control.gains,
         "torque_limit_nm": np.asarray(control.saturation.limit, dtype=float).tolist(),
         "control_dt_s": control.control_dt,
         "plant_dt_s": config.dt,

@@ -308,6 +308,27 @@ def build_plant(config: PlantConfig) -> tuple[Plant, dict[str, Any]]:
     return plant, report
 
 
+def needs_model_inertia(sections: dict[str, dict[str, Any]]) -> bool:
+    """Whether the controller's gains come from the plant model's inertia (``gain_preset: model``
+    without a ``model_inertia`` of its own)."""
+    controller = sections.get(CONTROLLER_NODE, {})
+    return controller.get("gain_preset") == "model" and "model_inertia" not in controller
+
+
+def body_inertia(config: PlantConfig) -> np.ndarray:
+    """The plant model's inertia about the hub in the hub's body axes at t = 0 (kg m^2, 3x3)."""
+    from ffr.models.spacecraft import hub_inertia
+
+    model = spacecraft(config)
+    R0 = model.system.nodes[model.hub_node].rotation
+    return R0.T @ hub_inertia(model.system, model.hub_node) @ R0
+
+
+def design_inertia_source(sections: dict[str, dict[str, Any]], config: PlantConfig) -> np.ndarray | None:
+    """The model inertia ``gain_preset: model`` designs with, when the file gives none (else None)."""
+    return body_inertia(config) if needs_model_inertia(sections) else None
+
+
 def build_scenario(parameters: dict[str, Any]) -> Scenario:
     """Check every section of a parameter file (node name -> section) and build the control system.
 
@@ -319,7 +340,7 @@ def build_scenario(parameters: dict[str, Any]) -> Scenario:
     control = build_control_system(
         {PLANT_NODE: sections[PLANT_NODE], GUIDANCE_NODE: sections[GUIDANCE_NODE],
          CONTROLLER_NODE: sections[CONTROLLER_NODE]},
-        plant_step=config.dt,
+        plant_step=config.dt, model_inertia=design_inertia_source(sections, config),
     )
     ratio = config.duration_s / control.control_dt
     if abs(ratio - round(ratio)) > 1e-9 * ratio:
