@@ -93,3 +93,23 @@ def test_unreachable_scheduler_is_a_named_error_not_a_traceback(tmp_path, monkey
     with pytest.raises(CampaignError, match=r"--scheduler 'tcp://127\.0\.0\.1:9'"):
         table2(tmp_path, scheduler="tcp://127.0.0.1:9", duration_s=20.0, only="lumped__rate_p__3.5_all__50Nm",
                show_progress=False)
+
+
+def test_campaign_runs_on_a_model_file(tmp_path):
+    """`ffr-sim campaign table2 --model FILE`: the same grid on the user's vehicle, the gains placed
+    on its own inertia (gain_preset: model) at the stack's bandwidths; no hub_model key (a model
+    file has none to vary)."""
+    from pathlib import Path as _Path
+
+    from ffr.loop.campaign import table2
+    model = str(_Path(__file__).resolve().parents[1] / "params" / "models" / "two_panel_sat.yaml")
+    runs = table2_runs(20.0, "lumped", model=model)
+    assert len(runs) == 60 and {r.hub_model for r in runs} == {"model"}  # one grid, as per hub model
+    plant = runs[0].parameters["ffr_plant_node"]["ros__parameters"]
+    assert plant["model"] == model and "hub_model" not in plant and "panel_elements" not in plant
+    assert runs[0].parameters["controller_node"]["ros__parameters"]["gain_preset"] == "model"
+    scenario = build_scenario(runs[0].parameters)
+    inertia = scenario.control.gains["design_inertia_kg_m2"]
+    assert inertia == pytest.approx([3080.0, 700.2, 2780.0], rel=1e-3)
+    meta = table2(tmp_path, workers=1, duration_s=2.0, only=runs[0].run_id, show_progress=False, model=model)
+    assert meta["runs"] == 1 and meta["model"] == model

@@ -31,6 +31,7 @@ from typing import Any, Callable, Iterable, Sequence
 import numpy as np
 from tqdm import tqdm
 
+from ffr.gnc.gain_design import GAIN_PRESETS
 from ffr.loop.batch import RunResult, execute, json_ready
 from ffr.loop.closed_loop import SettlingCriterion
 from ffr.scenario.parameters import build_scenario
@@ -94,26 +95,45 @@ class RunSpec:
     parameters: dict[str, dict[str, Any]]
 
 
+#: The hub label of a model file's runs (a model file has no hub_model to vary).
+MODEL_FILE_HUB = "model"
+
+
 def stack_parameters(strategy: Strategy, rates_deg_s: Sequence[float], limit_nm: float, duration_s: float,
-                     hub_model: str = "lumped", plant: str = "flexible") -> dict[str, dict[str, Any]]:
-    """The parameter file (node -> ros__parameters) of one Table 2 run on the stack."""
+                     hub_model: str = "lumped", plant: str = "flexible", model: str = "stack") -> dict[str, dict[str, Any]]:
+    """The parameter file (node -> ros__parameters) of one Table 2 run.
+
+    On the stack (the default) the run is the paper's, with the stack's gain preset. On any other
+    model (a built-in name or a model file) the grid is the same, and the gains are placed on
+    that model's own inertia (``gain_preset: model``) at the stack preset's bandwidths, damping
+    and thresholds (``ffr.gnc.gain_design.GAIN_PRESETS['stack']``).
+    """
+    plant_section: dict[str, Any] = {
+        "model": model, "plant": plant, "initial_rates_deg_s": [float(v) for v in rates_deg_s],
+        "dt": 1e-3, "rho_inf": 0.9, "duration_s": float(duration_s),
+    }
+    controller: dict[str, Any] = {**strategy.controller, "torque_limit_nm": float(limit_nm), "control_rate_hz": 100.0}
+    if model == "stack":
+        plant_section.update(hub_model=hub_model, inertia="consistent", panel_elements=1, envisat_elements=5)
+        controller["gain_preset"] = "stack"
+    else:
+        preset = GAIN_PRESETS["stack"]
+        controller.update(gain_preset="model", bandwidth_rad_s=preset.bandwidth, damping_ratio=preset.damping,
+                          rate_bandwidth_rad_s=preset.rate_bandwidth,
+                          switch_threshold_deg_s=preset.switch_threshold_deg_s,
+                          return_threshold_deg_s=preset.return_threshold_deg_s)
     return {
-        "ffr_plant_node": {"ros__parameters": {
-            "model": "stack", "plant": plant, "hub_model": hub_model, "inertia": "consistent",
-            "panel_elements": 1, "envisat_elements": 5, "initial_rates_deg_s": [float(v) for v in rates_deg_s],
-            "dt": 1e-3, "rho_inf": 0.9, "duration_s": float(duration_s),
-        }},
+        "ffr_plant_node": {"ros__parameters": plant_section},
         "guidance_node": {"ros__parameters": dict(strategy.guidance)},
-        "controller_node": {"ros__parameters": {
-            **strategy.controller, "gain_preset": "stack", "torque_limit_nm": float(limit_nm), "control_rate_hz": 100.0,
-        }},
+        "controller_node": {"ros__parameters": controller},
     }
 
 
 HUB_CHOICES = {"lumped": ("lumped",), "rigid": ("rigid",), "both": ("lumped", "rigid")}
 
 
-def table2_runs(duration_s: float = DEFAULT_DURATION_S, hub_model: str = "lumped", plant: str = "flexible") -> list[RunSpec]:
+def table2_runs(duration_s: float = DEFAULT_DURATION_S, hub_model: str = "lumped", plant: str = "flexible",
+                model: str = "stack") -> list[RunSpec]:
     """All 60 runs per hub model: 5 strategies x 3 initial rates x (25, 50, 100 N m and 10 N m).
 
     ``hub_model`` is ``lumped``, ``rigid`` or ``both`` (120 runs). Run ids read
@@ -122,13 +142,13 @@ def table2_runs(duration_s: float = DEFAULT_DURATION_S, hub_model: str = "lumped
     if hub_model not in HUB_CHOICES:
         raise CampaignError(f"--hub-model {hub_model!r} is not allowed; allowed: {', '.join(HUB_CHOICES)}")
     runs = []
-    for hub in HUB_CHOICES[hub_model]:
+    for hub in (HUB_CHOICES[hub_model] if model == "stack" else (MODEL_FILE_HUB,)):
         for strategy in STRATEGIES:
             for rates_key, (_, rates) in INITIAL_RATES.items():
                 for limit in (SENSITIVITY_LIMIT_NM,) + TORQUE_LIMITS_NM:
                     run_id = f"{hub}__{strategy.key}__{rates_key}__{limit:g}Nm"
                     runs.append(RunSpec(run_id, strategy.key, rates_key, limit, hub,
-                                        stack_parameters(strategy, rates, limit, duration_s, hub, plant)))
+                                        stack_parameters(strategy, rates, limit, duration_s, hub, plant, model)))
     return runs
 
 
@@ -374,11 +394,11 @@ def _select(runs: list[RunSpec], only: str | None) -> list[RunSpec]:
 
 def table2(out_dir: Path, workers: int | None = None, scheduler: Any = None, duration_s: float = DEFAULT_DURATION_S,
            hub_model: str = "lumped", plant: str = "flexible", only: str | None = None,
-           show_progress: bool = True) -> dict[str, Any]:
+           show_progress: bool = True, model: str = "stack") -> dict[str, Any]:
     """Run the Table 2 campaign (or the ``only`` subset) and write its outputs; returns the meta record."""
     if not (math.isfinite(duration_s) and duration_s > 0.0):
         raise CampaignError(f"--duration {duration_s!r} is not allowed; allowed: a positive number of seconds")
-    runs = _select(table2_runs(duration_s, hub_model, plant), only)
+    runs = _select(table2_runs(duration_s, hub_model, plant, model), only)
     # check every parameter set before any process starts
     for spec in runs:
         build_scenario(spec.parameters)
@@ -386,7 +406,8 @@ def table2(out_dir: Path, workers: int | None = None, scheduler: Any = None, dur
     results = run_campaign(runs, workers, scheduler, show_progress)
     wall = time.perf_counter() - start
     meta = {
-        "campaign": "table2", "hub_model": hub_model, "plant": plant, "duration_s": duration_s,
+        "campaign": "table2", "model": model, "hub_model": hub_model if model == "stack" else None,
+        "plant": plant, "duration_s": duration_s,
         "runs": len(results), "passed": sum(1 for r in results if r.summary.get("settled")),
         "wall_time_s": wall, "executor": f"dask scheduler {scheduler}" if scheduler is not None else
         f"local pool of {workers or os.cpu_count() or 1} processes",
@@ -397,7 +418,7 @@ def table2(out_dir: Path, workers: int | None = None, scheduler: Any = None, dur
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="ffr-sim campaign", description="Run a control campaign on the stack.")
+    p = argparse.ArgumentParser(prog="ffr-sim campaign", description="Run a control campaign (the stack's, or on any model).")
     p.add_argument("name", choices=("table2",), help="campaign: table2 (the paper's Table 2 grid and Figure 12)")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--workers", type=int, default=None, metavar="N", help="local processes (default: all cores)")
@@ -407,6 +428,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--hub-model", choices=tuple(HUB_CHOICES), default="lumped",
                    help="stack hub model: lumped (paper-faithful, Eqs. 21-23, default), rigid, or both (120 runs)")
     p.add_argument("--plant", choices=("flexible", "rigid"), default="flexible", help="plant (default flexible)")
+    p.add_argument("--model", default="stack", metavar="MODEL",
+                   help="the vehicle: stack (default, the paper's) or any built-in name or model file; "
+                        "gains on its own inertia at the stack's bandwidths")
     p.add_argument("--only", default=None, metavar="ID,ID", help="run only these run ids")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
@@ -417,7 +441,10 @@ def main(argv: Iterable[str] | None = None) -> int:
     args = build_parser().parse_args(list(argv) if argv is not None else None)
     if args.workers is not None and args.workers < 1:
         raise CampaignError(f"--workers {args.workers} is not allowed; allowed: an integer >= 1")
+    model = args.model
+    if model != "stack" and (model.endswith((".yaml", ".yml")) or "/" in model):
+        model = str(Path(model).expanduser().resolve())
     meta = table2(Path(args.out), args.workers, args.scheduler, args.duration, args.hub_model, args.plant,
-                  args.only, not args.no_progress)
+                  args.only, not args.no_progress, model)
     print(f"table2: {meta['passed']}/{meta['runs']} runs settled; {meta['wall_time_s']:.0f} s wall; outputs in {args.out}")
     return 0
