@@ -315,6 +315,31 @@ def rigid_velocity(system: MultibodySystem, omega, about=(0.0, 0.0, 0.0), veloci
         system.set_initial_velocity(i, np.asarray(velocity, float) + np.cross(om, n.position - c), om)
 
 
+class LinearisedMatrices(NamedTuple):
+    """Mass and tangent stiffness of a model linearised at rest (see linearised_matrices)."""
+
+    M: np.ndarray               #: (ndof, ndof) mass matrix on all velocity slots (fixed ones included)
+    K: np.ndarray               #: (ndof, ndof) tangent stiffness, symmetrised
+    free: np.ndarray            #: (nfree,) int64: the slots that move (the eigenproblem's unknowns)
+
+
+def linearised_matrices(sim: Simulation) -> LinearisedMatrices:
+    """Mass and tangent stiffness at the current configuration, at rest and without loads.
+
+    Velocities and accelerations are set to zero for the evaluation (and restored), so K has no
+    spin softening and there is no gyroscopic matrix. The structural eigenproblem is
+    K[free, free] phi = omega^2 M[free, free] phi.
+    """
+    saved = sim.w.copy(), sim.wd.copy()
+    sim.w[:] = 0.0
+    sim.wd[:] = 0.0
+    try:
+        terms = sim._evaluate(True, loads=False).terms
+    finally:
+        sim.w[:], sim.wd[:] = saved
+    return LinearisedMatrices(M=terms.M, K=0.5 * (terms.Kt + terms.Kt.T), free=sim.model.free)
+
+
 def linearised_frequencies_hz(sim: Simulation, drop_below_hz: float = -1.0) -> np.ndarray:
     """Natural frequencies (Hz) of the structure linearised about the current configuration.
 
@@ -327,21 +352,19 @@ def linearised_frequencies_hz(sim: Simulation, drop_below_hz: float = -1.0) -> n
     """
     import scipy.linalg
 
-    saved = sim.w.copy(), sim.wd.copy()
-    sim.w[:] = 0.0
-    sim.wd[:] = 0.0
-    try:
-        terms = sim._evaluate(True, loads=False).terms
-    finally:
-        sim.w[:], sim.wd[:] = saved
-    M, Kt = terms.M, terms.Kt
-    fr = sim.model.free
-    K = Kt[np.ix_(fr, fr)]
-    K = 0.5 * (K + K.T)
-    Mf = M[np.ix_(fr, fr)]
+    lin = linearised_matrices(sim)
+    fr = lin.free
+    K = lin.K[np.ix_(fr, fr)]
+    Mf = lin.M[np.ix_(fr, fr)]
     lam = scipy.linalg.eigh(K, Mf, eigvals_only=True)
     f = np.sqrt(np.clip(lam, 0.0, None)) / (2.0 * np.pi)
     f = np.sort(f)
     if drop_below_hz < 0 or f.size == 0:
         return f
-    return f[f >= max(drop_below_hz, 1e-6 * float(f[-1]))]
+    return f[f >= rigid_mode_threshold_hz(f, drop_below_hz)]
+
+
+def rigid_mode_threshold_hz(frequencies_hz: np.ndarray, drop_below_hz: float) -> float:
+    """Frequencies below max(drop_below_hz, 1e-6 f_max) are rigid-body modes (0 Hz to round-off)."""
+    f = np.asarray(frequencies_hz, float)
+    return max(float(drop_below_hz), 1e-6 * float(f.max())) if f.size else float(drop_below_hz)
