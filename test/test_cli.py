@@ -63,13 +63,18 @@ def test_simulate_rigid_body_writes_consistent_files(tmp_path):
 
 
 def test_modes_cantilever_matches_euler_bernoulli(tmp_path):
-    """First clamped-free bending frequency (beta_1 L = 1.875104): 10 elements with 8 Craig-Bampton
-    modes are measured 6.0e-6 above it (bound 5e-5); bending in both planes gives a pair; the second
-    bending frequency is measured 1.7e-4 above Euler-Bernoulli (bound 1e-3)."""
+    """First clamped-free bending frequency (beta_1 L = 1.875104): 20 elements with 48 Craig-Bampton
+    modes are measured 5.6e-8 above it (bound 5e-5); bending in both planes gives a pair; the second
+    bending frequency is measured 2.2e-6 above Euler-Bernoulli (bound 1e-3). The JSON keeps its
+    keys and adds one label per frequency: the pairs are bending, one moving along y, one along z."""
     r = _ffr_sim("modes", "cantilever", "--json", "--count", "4", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    f = json.loads(r.stdout)["frequencies_hz"]
-    assert len(f) == 4
+    data = json.loads(r.stdout)
+    f = data["frequencies_hz"]
+    assert set(data) == {"model", "frequencies_hz", "labels"}
+    assert len(f) == 4 and len(data["labels"]) == 4
+    assert sorted(data["labels"][:2]) == ["bending in the x-y plane of beam, moves along y",
+                                          "bending in the x-z plane of beam, moves along z"]
     spec = yaml.safe_load((models_dir() / "cantilever.yaml").read_text())
     sec = spec["sections"]["steel"]
     a, E, rho = float(sec["side"]), float(sec["E"]), float(sec["rho"])

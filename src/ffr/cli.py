@@ -1,5 +1,6 @@
-"""The ``ffr-sim`` command line: simulate a model file, list its natural frequencies, run the
-validation suite, and hand parameter runs and campaigns to the batch tools.
+"""The ``ffr-sim`` command line: simulate a model file, list its natural frequencies, inspect its
+mass properties and labelled modes, run the validation suite, and hand parameter runs and
+campaigns to the batch tools.
 
 Exit codes: 0 success; 1 a validation case failed or the integration failed; 2 bad input (unknown
 model, bad file or option, missing optional module), reported as one line on stderr.
@@ -78,6 +79,16 @@ def _positive_float(text: str) -> float:
     return v
 
 
+def _non_negative_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 0")
+    return v
+
+
 def _positive_int(text: str) -> int:
     try:
         v = int(text)
@@ -142,23 +153,54 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 # -- modes ------------------------------------------------------------------------------------
 def cmd_modes(args: argparse.Namespace) -> int:
     from ffr.models.model_file import load_model
-    from ffr.engine.simulation import linearised_frequencies_hz
+    from ffr.engine.modal_analysis import analyse_modes
 
     model = load_model(args.model, _overrides(args))
     sim = model.simulation()
-    f = linearised_frequencies_hz(sim, drop_below_hz=RIGID_MODE_HZ)
-    if args.count is not None:
-        f = f[:args.count]
+    analysis = analyse_modes(sim, count=args.count, drop_below_hz=RIGID_MODE_HZ)
+    f = analysis.frequencies_hz[:analysis.labelled]
+    labels = [lab.text for lab in analysis.labels]
     if args.json:
-        print(json.dumps({"model": model.name, "frequencies_hz": [float(v) for v in f]}))
+        print(json.dumps({"model": model.name, "frequencies_hz": [float(v) for v in f], "labels": labels}))
         return EXIT_OK
     print(f"{model.name}: natural frequencies linearised about the initial state "
           f"(rigid modes below {RIGID_MODE_HZ:g} Hz left out)")
-    print(f"{'mode':>5} {'f [Hz]':>14} {'omega [rad/s]':>14} {'period [s]':>12}")
+    print(f"{'mode':>5} {'f [Hz]':>14} {'omega [rad/s]':>14} {'period [s]':>12}  label (where the strain energy lies)")
     for i, v in enumerate(f, start=1):
-        print(f"{i:>5} {v:>14.6g} {2 * math.pi * v:>14.6g} {1.0 / v:>12.5g}")
+        print(f"{i:>5} {v:>14.6g} {2 * math.pi * v:>14.6g} {1.0 / v:>12.5g}  {labels[i - 1]}")
     if f.size == 0:
         print("  (no elastic modes)")
+    return EXIT_OK
+
+
+# -- inspect ----------------------------------------------------------------------------------
+def cmd_inspect(args: argparse.Namespace) -> int:
+    from ffr.models.model_file import load_model
+    from ffr.models.inspect import build_report
+
+    model = load_model(args.model, _overrides(args))
+    report = build_report(model, n_modes=args.modes)
+    data = report.as_dict()
+    if args.plots:
+        from ffr.engine.modal_analysis import mode_shape
+        from ffr.report.plots import plot_mode_shape
+
+        out = Path(args.plots)
+        out.mkdir(parents=True, exist_ok=True)
+        a = report.modes
+        files = []
+        for i in range(min(args.modes, a.frequencies_hz.size)):
+            shape = mode_shape(report.sim, a.shapes[:, i])
+            title = f"{model.name} mode {i + 1}: {a.frequencies_hz[i]:.6g} Hz, {a.labels[i].text}"
+            files.append(str(out / plot_mode_shape(shape, out / f"mode_{i + 1:02d}.png", title)))
+        data["plots"] = files
+    if args.json:
+        print(json.dumps(_jsonable(data), indent=2))
+        return EXIT_OK
+    for line in report.text_lines():
+        print(line)
+    if args.plots:
+        print(f"wrote {len(data['plots'])} mode-shape plot(s) into {args.plots}")
     return EXIT_OK
 
 
@@ -234,7 +276,7 @@ def cmd_list(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="ffr-sim",
-        description="Flexible multibody plant: simulate model files, list natural frequencies, run "
+        description="Flexible multibody plant: simulate model files, list and inspect natural frequencies, run "
                     "the validation suite, hand parameter runs and campaigns to the batch tools.",
         epilog="Exit codes: 0 success, 1 failed integration or validation check, 2 bad input.")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -257,8 +299,16 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("modes", help="natural frequencies of the model linearised about its initial state")
     model_options(sp)
     sp.add_argument("--count", type=_positive_int, metavar="N", help="report only the lowest N")
-    sp.add_argument("--json", action="store_true", help='print {"frequencies_hz": [...]} as JSON')
+    sp.add_argument("--json", action="store_true", help='print {"frequencies_hz": [...], "labels": [...]} as JSON')
     sp.set_defaults(func=cmd_modes)
+
+    sp = sub.add_parser("inspect", help="mass properties, hub part and labelled structural modes of a model")
+    model_options(sp)
+    sp.add_argument("--modes", type=_non_negative_int, default=10, metavar="N",
+                    help="list the first N structural modes (default 10)")
+    sp.add_argument("--plots", metavar="DIR", help="write one mode-shape plot (PNG) per listed mode into DIR")
+    sp.add_argument("--json", action="store_true", help="print the report as JSON")
+    sp.set_defaults(func=cmd_inspect)
 
     sp = sub.add_parser("validate", help="run the validation suite; exit 1 if any check fails")
     sp.add_argument("--json", metavar="FILE", help="write the results as JSON")

@@ -154,3 +154,58 @@ def plot_rate_vs_limit(histories: dict[float, tuple[np.ndarray, np.ndarray]], pa
         ax.legend(loc="best", fontsize="small")
     axes[-1].set_xlabel("time [s]")
     return _save(fig, path)
+
+
+def plot_mode_shape(shape, path: Path, title: str = "", fraction: float = 0.12) -> str:
+    """One structural mode in three views (x-y, x-z, y-z): undeformed and deformed positions of the
+    model's nodes and beam mesh nodes, elements as lines, nodes with point masses or rigid bodies
+    as squares.
+
+    ``shape`` has ``points`` and ``displacement`` (n, 3) [m], ``lines`` (pairs of point indices),
+    and optionally ``rotation`` (n, 3), ``normals`` (n, 3) and ``mass_points`` (like
+    ``ffr.engine.modal_analysis.ModeShape``). The displacement is exaggerated so that the largest
+    is `fraction` of the model's size; a short tick across each beam node (along the element's
+    local y axis) turns with the node's rotation, so that torsion shows too.
+    """
+    P = np.asarray(shape.points, float).reshape(-1, 3)
+    U = np.asarray(shape.displacement, float).reshape(-1, 3)
+    rot = np.asarray(getattr(shape, "rotation", np.zeros_like(U)), float).reshape(-1, 3)
+    normals = np.asarray(getattr(shape, "normals", np.zeros_like(U)), float).reshape(-1, 3)
+    masses = list(getattr(shape, "mass_points", []))
+    extent = float(np.max(np.ptp(P, axis=0))) if len(P) > 1 else 0.0
+    extent = extent if extent > 0 else 1.0
+    umax = float(np.max(np.linalg.norm(U, axis=1))) if len(U) else 0.0
+    tmax = float(np.max(np.linalg.norm(rot, axis=1))) if len(rot) else 0.0
+    # a mode that only turns the sections (torsion) has translations at round-off: do not blow them up
+    s_u = fraction * extent / umax if umax > 1e-6 * tmax * extent and umax > 0 else 0.0
+    s_r = min(s_u, 0.6 / tmax) if (s_u > 0 and tmax > 0) else (0.6 / tmax if tmax > 0 else 0.0)
+    D = P + s_u * U
+    tick = 0.04 * extent
+    fig, axes = plt.subplots(1, 3, figsize=(13.0, 4.8))
+    scales = f"translations x {s_u:.3g}" + (f", section rotations x {s_r:.3g}" if s_r > 0 else "")
+    fig.suptitle(f"{title}\n{scales}".strip())
+    for ax, (i, j) in zip(axes, ((0, 1), (0, 2), (1, 2))):
+        for k, (a, b) in enumerate(shape.lines):
+            ax.plot(P[[a, b], i], P[[a, b], j], color="0.65", linestyle="--", linewidth=1.0,
+                    label="undeformed" if k == 0 else None)
+            ax.plot(D[[a, b], i], D[[a, b], j], color="C0", linewidth=1.8, label="mode shape" if k == 0 else None)
+        ax.plot(P[:, i], P[:, j], "o", color="0.65", markersize=3)
+        ax.plot(D[:, i], D[:, j], "o", color="C0", markersize=3)
+        for n in range(len(P)):
+            nv = normals[n]
+            if not np.any(nv):
+                continue
+            t1 = nv + s_r * np.cross(rot[n], nv)
+            t1 = t1 / max(np.linalg.norm(t1), 1e-300)
+            for base, vec, col in ((P[n], nv, "0.65"), (D[n], t1, "C1")):
+                seg = np.array([base - 0.5 * tick * vec, base + 0.5 * tick * vec])
+                ax.plot(seg[:, i], seg[:, j], color=col, linewidth=1.0)
+        if masses:
+            ax.plot(D[masses, i], D[masses, j], "s", color="C3", markersize=6, label="point mass / rigid body")
+        ax.set_xlabel(f"{AXES[i]} [m]")
+        ax.set_ylabel(f"{AXES[j]} [m]")
+        ax.set_title(f"{AXES[i]}-{AXES[j]} view")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="best", fontsize="small")
+    return _save(fig, path)
