@@ -246,3 +246,37 @@ def test_inspect_text_names_the_parts(capsys):
     assert "hub only (on hub alone: hub_inertia)" in out
     assert "3 rigid-body mode(s)" in out and "the first 2:" in out
     assert "bending in the x-y plane of envisat_panel, moves along x" in out
+
+
+def _script() -> list[str]:
+    script = Path(sys.executable).parent / "ffr-sim"
+    return [str(script)] if script.exists() else [sys.executable, "-m", "ffr.cli"]
+
+
+@pytest.mark.parametrize("args", [["list"], ["inspect", "stack"], ["--help"]])
+def test_closed_pipe_ends_quietly(args):
+    """Output into a pipe whose reader has gone (the read end closed before the command writes):
+    no traceback, nothing on stderr, exit code 141 (128 + SIGPIPE, as a Unix tool reports it)."""
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+        p = subprocess.run(_script() + args, stdout=w, stderr=subprocess.PIPE, text=True, env=env, timeout=120)
+    finally:
+        os.close(w)
+    assert p.stderr == ""
+    assert p.returncode == 141
+
+
+def test_pipe_into_head_is_quiet():
+    """`ffr-sim modes stack | head -1` in a real shell with PYTHONUNBUFFERED=1 (each line written at
+    once, so head is gone while ffr-sim still writes: the case that printed a BrokenPipeError
+    traceback): head prints the first line, stderr stays empty, ffr-sim ends with 141 (or 0 if
+    its output happened to fit before head exited)."""
+    cmd = " ".join(_script()) + " modes stack | head -1; echo rc=${PIPESTATUS[0]}"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    p = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, env=env, timeout=120)
+    lines = p.stdout.splitlines()
+    assert lines[0].startswith("stack: natural frequencies")
+    assert lines[1] in ("rc=0", "rc=141")
+    assert p.stderr == ""

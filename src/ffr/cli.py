@@ -3,7 +3,8 @@ mass properties and labelled modes, run the validation suite, and hand parameter
 campaigns to the batch tools.
 
 Exit codes: 0 success; 1 a validation case failed or the integration failed; 2 bad input (unknown
-model, bad file or option, missing optional module), reported as one line on stderr.
+model, bad file or option, missing optional module), reported as one line on stderr; 141 the
+output was cut off by a closed pipe (``| head``), quietly, as for a standard Unix tool.
 """
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import dataclasses
 import importlib
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -336,7 +338,32 @@ def _is_user_error(exc: BaseException) -> bool:
     return isinstance(exc, ValueError) and type(exc).__module__.split(".")[0] == "ffr"
 
 
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a Unix tool cut off by `| head`
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command. Output cut off by a closed pipe (``ffr-sim list | head -1``) ends quietly
+    with exit code 141, as a standard tool killed by SIGPIPE reports it, without a traceback."""
+    try:
+        try:
+            code = _main(argv)
+        except SystemExit:
+            sys.stdout.flush()  # argparse's --help and usage errors exit through here
+            raise
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        # the reader has gone: point stdout at devnull so that the interpreter's final flush of
+        # whatever is still buffered does not raise again (Python docs, "Note on SIGPIPE")
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return EXIT_BROKEN_PIPE
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["campaign"]:
@@ -350,6 +377,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CliError as exc:
         print(f"ffr-sim: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except BrokenPipeError:
+        raise
     except Exception as exc:  # noqa: BLE001 - only the project's user-facing errors are caught
         from ffr.engine.simulation import IntegrationError
 
