@@ -15,10 +15,10 @@ import yaml
 from scipy.integrate import trapezoid
 
 from ffr import cli
-from ffr.engine.modal_analysis import analyse_modes, mass_properties, node_masses
+from ffr.engine.modal_analysis import analyse_modes, node_masses
 from ffr.engine.simulation import linearised_frequencies_hz
 from ffr.models.model_file import available_models, load_model, models_dir
-from ffr.models.inspect import build_report
+from ffr.models.inspect import build_report, model_mass_properties
 from ffr.models.satellites import J_STACK
 
 BETA_L = (1.875104069, 4.694091133, 7.854757438, 10.99554073, 14.13716839, 17.27875953)
@@ -207,7 +207,7 @@ def test_cantilever_mass_properties():
     model, spec = _cantilever(20)
     sim = model.simulation()
     a = analyse_modes(sim, count=0)
-    mp = mass_properties(sim, a.matrices.M, sim.x[model.track_node])
+    mp = model_mass_properties(sim, a.matrices.M, sim.x[model.track_node])
     m, L, side = 7850.0 * 1e-4, 1.0, 0.01
     np.testing.assert_allclose(mp.mass_kg, m, rtol=1e-12)
     np.testing.assert_allclose(mp.centre_of_mass_m, [0.5, 0, 0], atol=1e-12)
@@ -280,3 +280,50 @@ def test_pipe_into_head_is_quiet():
     assert lines[0].startswith("stack: natural frequencies")
     assert lines[1] in ("rc=0", "rc=141")
     assert p.stderr == ""
+
+
+def test_two_panel_example_free_free_modes_and_hub_part():
+    """The shipped two-panel spacecraft (free-free, panels on rigid links): six rigid-body modes;
+    the first two elastic modes are bending of both panels together (equal panels share each mode,
+    all strain energy in the two) moving along x, the soft direction (E Iz, up = x); every free
+    direction belongs to the rigid-body modes (1 to 1e-9, elastic modes 0: a free structure's
+    elastic modes are mass-orthogonal to its rigid motions). The hub part is the 900 kg rigid body
+    with diag(800, 700, 500) kg m^2 about the hub node, exactly as given."""
+    path = Path(__file__).resolve().parents[1] / "params" / "models" / "two_panel_sat.yaml"
+    r = build_report(load_model(path), n_modes=2)
+    a = r.modes
+    assert a.rigid_count == 6
+    for lab in a.labels:
+        assert lab.kind == "bending" and lab.plane == "x-y" and lab.appendage_share > 1 - 1e-9
+        assert set(lab.appendage.split(" and ")) == {"panel_plus_y", "panel_minus_y"}
+    np.testing.assert_allclose(a.effective_mass_rigid, 1.0, atol=1e-9)
+    assert np.all(a.effective_mass < 1e-9)
+    assert r.hub.names == ["hub_body"]
+    np.testing.assert_allclose(r.hub.mass_kg, 900.0, rtol=1e-12)
+    np.testing.assert_allclose(r.hub.inertia_kg_m2, np.diag([800.0, 700.0, 500.0]), rtol=1e-12, atol=1e-9)
+
+
+def test_hub_part_with_a_centre_of_mass_offset(tmp_path):
+    """A rigid body whose centre of mass is 0.2 m from its node along x, with a 1 m beam of 2 kg
+    along y: the hub part's centre of mass is the node + offset, its inertia about the node is
+    J_c + m (|c|^2 I - c c^T) (parallel axes), and the model's centre of mass is the mass-weighted
+    mean of the hub's and the beam's (0, 0.5, 0): exact to round-off (1e-12)."""
+    spec = {
+        "name": "offset_hub",
+        "sections": {"s": {"A": 1.0e-3, "Iy": 1.0e-8, "Iz": 1.0e-8, "J": 2.0e-8, "E": 7.0e+10, "rho": 2000.0}},
+        "nodes": [{"name": "hub", "position": [0.0, 0.0, 0.0]}, {"name": "tip", "position": [0.0, 1.0, 0.0]}],
+        "bodies": [{"name": "arm", "nodes": ["hub", "tip"], "section": "s", "elements_per_segment": 4, "modes": 2}],
+        "masses": [{"name": "box", "node": "hub", "mass": 10.0, "inertia": [1.0, 2.0, 3.0],
+                    "offset": [0.2, 0.0, 0.0]}],
+        "outputs": {"track_node": "hub"},
+    }
+    p = tmp_path / "offset_hub.yaml"
+    p.write_text(yaml.safe_dump(spec, sort_keys=False))
+    r = build_report(load_model(p), n_modes=1)
+    c = np.array([0.2, 0.0, 0.0])
+    np.testing.assert_allclose(r.hub.centre_of_mass_m, c, atol=1e-12)
+    J = np.diag([1.0, 2.0, 3.0]) + 10.0 * (c @ c * np.eye(3) - np.outer(c, c))
+    np.testing.assert_allclose(r.hub.inertia_kg_m2, J, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(r.mass.mass_kg, 12.0, rtol=1e-12)
+    np.testing.assert_allclose(r.mass.centre_of_mass_m, (10.0 * c + 2.0 * np.array([0.0, 0.5, 0.0])) / 12.0,
+                               atol=1e-12)

@@ -1,5 +1,5 @@
 """Structural modes of a model: labels from where the strain energy lies, modal effective masses,
-mode shapes for plots, and the rigid-body mass properties of the model.
+mode shapes for plots, and the masses on one node (a model's hub part).
 
 Everything is read from the model linearised at rest about its initial configuration
 (``simulation.linearised_matrices``), the same eigenproblem as ``linearised_frequencies_hz`` and
@@ -54,7 +54,7 @@ _AXES = "xyz"
 _AXIS_COS = 0.996
 
 
-# -- rigid-body mass properties ----------------------------------------------------------------
+# -- rigid motions and the masses on one node ----------------------------------------------------
 def rigid_motions(sim: Simulation, about) -> np.ndarray:
     """(ndof, 6): velocity-slot vectors of unit rigid motions: translations along x, y, z, then
     rotations about x, y, z through the point `about` (v = e x (x - about), w = e; no modal part)."""
@@ -72,46 +72,6 @@ def rigid_motions(sim: Simulation, about) -> np.ndarray:
 
 
 @dataclass
-class MassProperties:
-    """Mass, centre of mass and inertia tensors of a model at its current configuration."""
-
-    mass_kg: np.ndarray                 #: (3,) translational mass along x, y, z (equal unless per-axis masses)
-    centre_of_mass_m: np.ndarray        #: (3,) inertial
-    inertia_com_kg_m2: np.ndarray       #: (3, 3) about the centre of mass, inertial axes
-    principal_com_kg_m2: np.ndarray     #: (3,) principal inertias about the centre of mass, ascending
-    principal_axes: np.ndarray          #: (3, 3) columns: the principal axes (inertial)
-    reference_m: np.ndarray             #: (3,) the reference point
-    inertia_reference_kg_m2: np.ndarray  #: (3, 3) about the reference point, inertial axes
-    isotropic: bool                     #: False when per-axis point masses make the mass depend on direction
-
-
-def mass_properties(sim: Simulation, M: np.ndarray, reference) -> MassProperties:
-    """Mass properties from the assembled mass matrix M (ndof, ndof): the kinetic energy of rigid
-    motions, as the integrator sees it (satellites.model_inertia does the same for one point)."""
-    G0 = rigid_motions(sim, np.zeros(3))
-    G0 = G0.T @ M @ G0
-    Mtt = G0[:3, :3]
-    mass = np.diag(Mtt).copy()
-    isotropic = bool(np.allclose(Mtt, np.mean(mass) * np.eye(3), rtol=1e-9, atol=1e-12 * max(mass.max(), 1e-300)))
-    if np.all(mass > 0):
-        # G_tr = -m hat(c) for isotropic mass; per-axis masses: the average of the directions' centres
-        A = np.linalg.solve(Mtt, G0[:3, 3:])
-        A = 0.5 * (A - A.T)
-        c = np.array([A[2, 1], A[0, 2], A[1, 0]]) * -1.0
-    else:
-        c = np.zeros(3)
-    Wc = rigid_motions(sim, c)[:, 3:]
-    Ic = Wc.T @ M @ Wc
-    Ic = 0.5 * (Ic + Ic.T)
-    Wr = rigid_motions(sim, reference)[:, 3:]
-    Ir = Wr.T @ M @ Wr
-    lam, vec = np.linalg.eigh(Ic)
-    return MassProperties(mass_kg=mass, centre_of_mass_m=c, inertia_com_kg_m2=Ic, principal_com_kg_m2=lam,
-                          principal_axes=vec, reference_m=np.asarray(reference, float).copy(),
-                          inertia_reference_kg_m2=0.5 * (Ir + Ir.T), isotropic=isotropic)
-
-
-@dataclass
 class NodeMasses:
     """The point masses and rigid bodies attached to one node alone (the hub part of a model)."""
 
@@ -119,6 +79,7 @@ class NodeMasses:
     names: list[str]
     mass_kg: np.ndarray                 #: (3,) along x, y, z
     inertia_kg_m2: np.ndarray           #: (3, 3) about the node, inertial axes at t = 0
+    centre_of_mass_m: np.ndarray        #: (3,) inertial (the node, unless a rigid body has an offset)
 
 
 def node_masses(sim: Simulation, node: int) -> NodeMasses:
@@ -134,8 +95,11 @@ def node_masses(sim: Simulation, node: int) -> NodeMasses:
         B[3:, 3:] = C
         M6 += B @ item.M[:6, :6] @ B.T
         names.append(item.name)
+    m = float(np.mean(np.diag(M6[:3, :3])))
+    # the coupling block is -m hat(c) for a centre of mass at c from the node (rigid-body offset)
+    c = np.array([M6[1, 5], M6[2, 3], M6[0, 4]]) / m if m > 0 else np.zeros(3)
     return NodeMasses(node=node, names=names, mass_kg=np.diag(M6[:3, :3]).copy(),
-                      inertia_kg_m2=0.5 * (M6[3:, 3:] + M6[3:, 3:].T))
+                      inertia_kg_m2=0.5 * (M6[3:, 3:] + M6[3:, 3:].T), centre_of_mass_m=sim.x[node] + c)
 
 
 # -- appendages ----------------------------------------------------------------------------------
@@ -302,8 +266,8 @@ class ModeLabel:
 
     text: str
     kind: str                           #: bending | torsion | axial | other | none
-    appendage: str                      #: the appendage with most of the strain energy
-    appendage_share: float              #: its fraction of the mode's strain energy
+    appendage: str                      #: the appendage with most of the strain energy (and any with half as much)
+    appendage_share: float              #: their fraction of the mode's strain energy
     parts: dict[str, float]             #: fraction of the strain energy in each part, whole model
     direction: list[float] | None       #: bending: the motion's direction; torsion/axial: the axis
     plane: str | None                   #: bending of a straight appendage: the global plane ('x-z'), if it is one
@@ -357,16 +321,20 @@ def _label(E: np.ndarray, elements: list[_Element], groups: list[Appendage]) -> 
     per_app = np.zeros(len(groups))
     for el, e in zip(elements, E):
         per_app[el.appendage] += e.sum()
-    a = int(np.argmax(per_app))
-    name = groups[a].name
-    share = float(per_app[a] / total)
-    mine = [(el, e) for el, e in zip(elements, E) if el.appendage == a and el.axes is not None]
+    # the appendage with most of the energy, and those with at least half as much (two equal
+    # panels share a symmetric or antisymmetric mode), largest first, at most three
+    ranked = [int(i) for i in np.argsort(-per_app, kind="stable")]
+    chosen = [i for i in ranked[:3] if per_app[i] >= 0.5 * per_app[ranked[0]]]
+    names = [groups[i].name for i in chosen]
+    name = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+    share = float(per_app[chosen].sum() / total)
+    mine = [(el, e) for el, e in zip(elements, E) if el.appendage in chosen and el.axes is not None]
     if kind == "other" or not mine:
         return ModeLabel(f"elastic mode of {name} (superelement without a beam mesh)", "other", name, share,
                          parts, None, None, None)
     Tax = sum(e.sum() * np.outer(el.axes[:, 0], el.axes[:, 0]) for el, e in mine)
     axis = _top_direction(Tax)
-    all_axes = [el.axes[:, 0] for el in elements if el.appendage == a and el.axes is not None]
+    all_axes = [el.axes[:, 0] for el in elements if el.appendage in chosen and el.axes is not None]
     straight = all(abs(float(x @ axis)) > 0.999 for x in all_axes)
     if kind == "bending":
         Tb = sum(e[2] * np.outer(el.axes[:, 1], el.axes[:, 1]) + e[3] * np.outer(el.axes[:, 2], el.axes[:, 2])
@@ -504,7 +472,7 @@ class ModeShape:
     points: np.ndarray                  #: (np, 3) undeformed positions [m]: every node and mesh node
     displacement: np.ndarray            #: (np, 3) the mode's translation at each point (mass-normalised)
     rotation: np.ndarray                #: (np, 3) the mode's small rotation at each point
-    lines: list[tuple[int, int]]        #: point pairs joined by a beam element
+    lines: list[tuple[int, int]]        #: point pairs joined by a beam element or a rigid link
     normals: np.ndarray                 #: (np, 3) a unit vector across the section (element e_y), 0 off beams
     mass_points: list[int]              #: points that carry a point mass or rigid body
 
@@ -529,11 +497,16 @@ def mode_shape(sim: Simulation, phi: np.ndarray) -> ModeShape:
         u = (T @ body_vectors(sim, b, phi[:, None]))[:, 0].reshape(-1, 6)
         X = mesh.nodes @ C0.T
         index = {}
+        links = []
         for j, node in enumerate(body.nodes):
-            # interface nodes are the model's nodes (match them by position)
-            close = [k for k in range(mesh.n_nodes) if np.allclose(X[k], sim.x[node], atol=1e-9)]
-            for k in close:
+            # interface nodes are the model's nodes (matched by position); a beam end offset from
+            # its node (a rigid link) is the mesh node nearest to it, joined to it by a line
+            dist = np.linalg.norm(X - sim.x[node], axis=1)
+            k = int(np.argmin(dist))
+            if dist[k] <= 1e-9 * max(1.0, float(np.max(np.abs(X)))):
                 index.setdefault(k, node)
+            else:
+                links.append((node, k))
         for k in range(mesh.n_nodes):
             if k not in index:
                 index[k] = len(pts)
@@ -541,6 +514,7 @@ def mode_shape(sim: Simulation, phi: np.ndarray) -> ModeShape:
                 disp.append(C0 @ u[k, :3])
                 rot.append(C0 @ u[k, 3:])
                 normals.append(np.zeros(3))
+        lines.extend((node, index[k]) for node, k in links)
         rots = mesh.element_rotations()
         for e, (i, j) in enumerate(mesh.elements):
             lines.append((index[int(i)], index[int(j)]))

@@ -18,9 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from ffr.engine.modal_analysis import (PARTS, RIGID_MODE_HZ, ModalAnalysis, MassProperties, NodeMasses,
-                                       analyse_modes, mass_properties, node_masses)
+from ffr.engine.modal_analysis import PARTS, RIGID_MODE_HZ, ModalAnalysis, NodeMasses, analyse_modes, node_masses, \
+    rigid_motions
 from ffr.engine.simulation import Simulation
+from ffr.models import mass_properties as mass_props
 from ffr.models.model_file import LoadedModel, read_yaml
 
 DIRECTIONS = ("x", "y", "z", "rx", "ry", "rz")
@@ -39,6 +40,38 @@ def reference_reason(model: LoadedModel) -> str:
         return f"the model's track node (the {spec['template']} template's hub node)"
     return ("the model's track node (the default: the first node whose rotation is neither fully fixed "
             "nor prescribed)")
+
+
+@dataclass
+class MassProperties:
+    """Mass, centre of mass and inertia tensors of a model at t = 0 (inertial axes)."""
+
+    mass_kg: np.ndarray                 #: (3,) translational mass along x, y, z (equal unless per-axis masses)
+    centre_of_mass_m: np.ndarray        #: (3,)
+    inertia_com_kg_m2: np.ndarray       #: (3, 3) about the centre of mass
+    principal_com_kg_m2: np.ndarray     #: (3,) principal inertias about the centre of mass, ascending
+    principal_axes: np.ndarray          #: (3, 3) columns: the principal axes
+    reference_m: np.ndarray             #: (3,) the reference point
+    inertia_reference_kg_m2: np.ndarray  #: (3, 3) about the reference point
+    isotropic: bool                     #: False when per-axis point masses make the mass depend on direction
+
+
+def model_mass_properties(sim: Simulation, M: np.ndarray, reference) -> MassProperties:
+    """``ffr.models.mass_properties`` (mass, centre of mass, inertia from the mass matrix) plus the
+    principal axes and the mass along each axis (per-axis point masses make it differ)."""
+    system = sim.model.system
+    props = mass_props.mass_properties(system, about=np.asarray(reference, float))
+    W = rigid_motions(sim, reference)[:, :3]
+    per_axis = np.einsum("ik,ij,jk->k", W, M, W)
+    isotropic = bool(np.ptp(per_axis) <= 1e-9 * max(float(np.max(per_axis)), 1e-300))
+    Ic = np.asarray(props["inertia_about_centre_of_mass_kg_m2"], float)
+    Ic = 0.5 * (Ic + Ic.T)
+    lam, vec = np.linalg.eigh(Ic)
+    return MassProperties(mass_kg=per_axis, centre_of_mass_m=np.asarray(props["centre_of_mass_m"], float),
+                          inertia_com_kg_m2=Ic, principal_com_kg_m2=lam, principal_axes=vec,
+                          reference_m=np.asarray(reference, float).copy(),
+                          inertia_reference_kg_m2=np.asarray(props["inertia_about_point_kg_m2"], float),
+                          isotropic=isotropic)
 
 
 @dataclass
@@ -76,6 +109,7 @@ class InspectReport:
             "hub_only": None if not hub.names else {
                 "items": list(hub.names),
                 "mass_per_axis_kg": hub.mass_kg.tolist(),
+                "centre_of_mass_m": hub.centre_of_mass_m.tolist(),
                 "inertia_about_reference_kg_m2": hub.inertia_kg_m2.tolist(),
                 "rest_inertia_about_reference_kg_m2": rest.tolist(),
                 "rest_mass_per_axis_kg": (mp.mass_kg - hub.mass_kg).tolist()},
@@ -112,7 +146,8 @@ class InspectReport:
             lines.append(f"  total mass               {np.mean(mp.mass_kg):.6g} kg")
         else:
             lines.append(f"  mass along x, y, z       {_vec(mp.mass_kg)} kg (per-axis point masses: the mass "
-                         "depends on the direction; the centre below averages the three)")
+                         "depends on the direction, and so does the centre of mass: the one below divides the first "
+                         "moments by the mean mass)")
         lines.append(f"  centre of mass           {_vec(mp.centre_of_mass_m)} m")
         lines += _matrix("  inertia about the centre of mass [kg m^2]", mp.inertia_com_kg_m2)
         lines.append(f"    principal moments {_vec(mp.principal_com_kg_m2)} kg m^2 about the axes "
@@ -121,8 +156,10 @@ class InspectReport:
         if hub.names:
             hm = hub.mass_kg
             mass_txt = f"{hm[0]:.6g} kg" if np.ptp(hm) == 0 else f"{_vec(hm)} kg along x, y, z"
-            lines += _matrix(f"  hub only (on {ref} alone: {', '.join(hub.names)}): mass {mass_txt}; inertia about {ref} "
-                             "[kg m^2]", hub.inertia_kg_m2)
+            where = "" if np.allclose(hub.centre_of_mass_m, mp.reference_m, atol=1e-12) else \
+                f", centre of mass {_vec(hub.centre_of_mass_m)} m"
+            lines += _matrix(f"  hub only (on {ref} alone: {', '.join(hub.names)}): mass {mass_txt}{where}; inertia "
+                             f"about {ref} [kg m^2]", hub.inertia_kg_m2)
             lines += _matrix(f"  everything else (appendages, masses elsewhere) about {ref} [kg m^2]",
                              mp.inertia_reference_kg_m2 - hub.inertia_kg_m2)
         else:
@@ -145,6 +182,10 @@ class InspectReport:
             lines.append(f"  {'sum':>4} {'listed':>11}  {_fractions(np.nansum(a.effective_mass[:n], axis=0))}")
             lines.append(f"  {'':>4} {'all elastic':>11}  {_fractions(np.nansum(a.effective_mass, axis=0))}")
             lines.append(f"  {'':>4} {'rigid modes':>11}  {_fractions(a.effective_mass_rigid)}")
+            free = [d for d, v in zip(DIRECTIONS, a.effective_mass_rigid) if np.isfinite(v) and v > 1 - 1e-6]
+            if free:
+                lines.append(f"  the model is free to move along {', '.join(free)}: those belong to the rigid-body "
+                             "modes, the elastic modes carry none of them")
         elif not a.frequencies_hz.size:
             lines.append("  (no elastic modes)")
         return lines
@@ -173,7 +214,7 @@ def build_report(model: LoadedModel, n_modes: int = 10, drop_below_hz: float = R
     sim = model.simulation()
     ref = model.track_node if model.track_node >= 0 else 0
     analysis = analyse_modes(sim, count=n_modes, reference_node=ref, drop_below_hz=drop_below_hz)
-    mp = mass_properties(sim, analysis.matrices.M, sim.x[ref])
+    mp = model_mass_properties(sim, analysis.matrices.M, sim.x[ref])
     hub = node_masses(sim, ref)
     return InspectReport(model=model, sim=sim, reference_node=ref, reference_name=model.system.nodes[ref].name,
                          reason=reference_reason(model), mass=mp, hub=hub, modes=analysis, n_modes=int(n_modes))
