@@ -28,6 +28,9 @@ from pathlib import Path
 
 import pytest
 
+sys.path.insert(0, str(Path(__file__).parent))
+from support.import_graph import cycles  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[1]
 SHARED = 'ffr_ros'
 BAGS = 'ffr_bag'
@@ -141,36 +144,8 @@ def import_cycles(imports: list[Import], modules: set[str]) -> list[str]:
     for imp in imports:
         if imp.module in modules and imp.target in modules:
             edges[imp.module].setdefault(imp.target, imp)
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on_stack: set[str] = set()
-    components: list[list[str]] = []
-
-    def visit(v: str) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on_stack.add(v)
-        for w in edges[v]:
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in on_stack:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            component = []
-            while True:
-                w = stack.pop()
-                on_stack.discard(w)
-                component.append(w)
-                if w == v:
-                    break
-            if len(component) > 1 or v in edges[v]:
-                components.append(sorted(component))
-
-    for v in sorted(modules):
-        if v not in index:
-            visit(v)
+    graph = {m: set(targets) for m, targets in edges.items()}
+    components = cycles(graph) + [[v] for v in sorted(modules) if v in edges[v]]
     messages = []
     for component in components:
         inside = [str(edges[a][b]) for a in component for b in component if b in edges[a]]

@@ -23,6 +23,11 @@ def rigid_fields(system: MultibodySystem, model, about) -> np.ndarray:
     return W
 
 
+def inertia_about(system: MultibodySystem, about=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """The model's 3x3 inertia tensor about the point `about` (kg m^2, inertial axes at t = 0)."""
+    return np.asarray(mass_properties(system, about)["inertia_about_point_kg_m2"])
+
+
 def mass_properties(system: MultibodySystem, about=(0.0, 0.0, 0.0)) -> dict[str, Any]:
     """Total mass, centre of mass and inertia tensors of `system` at t = 0 (inertial axes).
 
@@ -50,11 +55,11 @@ def mass_properties(system: MultibodySystem, about=(0.0, 0.0, 0.0)) -> dict[str,
     sim.wd = np.zeros(model.ndof)
     M = sim._evaluate().terms.M
     W = rigid_fields(system, model, about)
-    G = W.T @ M @ W
-    mass = float(np.mean(np.diag(G)[:3]))
-    coupling = G[:3, 3:]  # = -m hat(r)
+    translations, rotations = W[:, :3], W[:, 3:]
+    I_about = rotations.T @ M @ rotations
+    mass = float(np.mean(np.diag(translations.T @ M @ translations)))
+    coupling = translations.T @ M @ rotations  # = -m hat(r)
     r = np.array([coupling[1, 2], coupling[2, 0], coupling[0, 1]]) / mass if mass > 0 else np.zeros(3)
-    I_about = 0.5 * (G[3:, 3:] + G[3:, 3:].T)
     I_c = I_about - mass * (float(r @ r) * np.eye(3) - np.outer(r, r))
     return {
         "mass_kg": mass,

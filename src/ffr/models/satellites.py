@@ -108,29 +108,10 @@ def model_inertia(system: MultibodySystem, about=np.zeros(3)) -> np.ndarray:
     For each unit rigid rotation rate e_i, every node gets v = e_i x (x - about) and w = e_i; then
     I_ij = w_i^T M w_j (the same kinetic energy the integrator sees).
     """
-    from ffr.engine.simulation import Simulation
+    from ffr.models.mass_properties import inertia_about
 
-    model = system.compile()
-    # only the mass matrix is needed, and the panels-only model has a massless hub node that the
-    # Simulation constructor (which solves for initial accelerations) would refuse
-    sim = Simulation.__new__(Simulation)
-    sim.model = model
-    sim.t = 0.0
-    sim.x = np.array([n.position for n in system.nodes], float)
-    sim.R = np.array([n.rotation for n in system.nodes], float)
-    sim.eta = np.zeros(model.ndof - model.n_node_slots)
-    sim.w = np.zeros(model.ndof)
-    sim.wd = np.zeros(model.ndof)
-    _, _, _, (_, _, _, M, _, _) = sim._evaluate()
-    W = np.zeros((model.ndof, 3))
-    for i in range(3):
-        e = np.zeros(3)
-        e[i] = 1.0
-        for n, node in enumerate(system.nodes):
-            d = model.dofs[n]
-            W[d[:3], i] = np.cross(e, node.position - about)
-            W[d[3:], i] = e
-    return W.T @ M @ W
+    # the panels-only model has a massless hub node: only its mass matrix is assembled
+    return inertia_about(system, about)
 
 
 def build(spec: SatelliteSpec) -> SatelliteModel:
