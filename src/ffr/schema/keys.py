@@ -115,7 +115,12 @@ class Key:
         if self.kind == "choice":
             return ", ".join(self.choices)
         if self.kind == "vector":
-            sizes = " or ".join(str(n) for n in self.lengths)
+            n = self.lengths
+            step = n[1] - n[0] if len(n) > 3 else 0
+            if step > 0 and all(b - a == step for a, b in zip(n, n[1:])):
+                sizes = f"{n[0]} to {n[-1]} (in groups of {step})"
+            else:
+                sizes = " or ".join(str(v) for v in n)
             text = f"a list of {sizes} numbers" + (f" {rng}" if rng else "")
             if self.scalar_ok:
                 text = "a number or " + text
