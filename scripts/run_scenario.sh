@@ -96,6 +96,9 @@ source "$ROOT/scripts/ros_env.sh" "$FFR_DOMAIN_ID" || exit 2
 if [ "$NETWORK" = 1 ]; then export ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET; fi
 export ROS_LOG_DIR="$OUT/logs/ros"
 export PYTHONUNBUFFERED=1
+# Every node stops (SIGTERM from the kernel) when this script dies, even by SIGKILL: the
+# recorder then closes its bag (ffr_ros.node_process.stop_with_parent).
+export FFR_STOP_WITH_PARENT=1 FFR_PARENT_PID=$$
 
 declare -A PIDS=()
 start() {  # name argv...: own session, so a terminal's Ctrl-C reaches this script alone

@@ -1,6 +1,8 @@
 """The life of one node process: signals, rclpy, the node, its executor, and a clean way out."""
 from __future__ import annotations
 
+import ctypes
+import os
 import signal
 import sys
 from typing import TYPE_CHECKING, Callable
@@ -35,6 +37,39 @@ class StopFlag:
             signal.signal(signum, self)
 
 
+#: Set by the run scripts for the processes they start: stop when the script dies.
+STOP_WITH_PARENT_ENV = 'FFR_STOP_WITH_PARENT'
+#: The pid of the script that set it (the process a node must find as its parent).
+PARENT_PID_ENV = 'FFR_PARENT_PID'
+_PR_SET_PDEATHSIG = 1
+
+
+def stop_with_parent(stop: StopFlag) -> str:
+    """With ``FFR_STOP_WITH_PARENT=1``, have the kernel send SIGTERM when the parent dies.
+
+    A script killed by SIGKILL cannot stop what it started; the parent-death signal
+    (``prctl(PR_SET_PDEATHSIG)``, Linux) does it for it, so the nodes end the documented way (the
+    recorder closes its bag) within a spin slice. ``FFR_PARENT_PID`` names the script: a node whose
+    parent is already another process (the script died before the request) stops at once.
+
+    Returns:
+        What was done, for the log: ``off``, ``armed``, ``parent gone`` or ``unavailable``.
+    """
+    if os.environ.get(STOP_WITH_PARENT_ENV) != '1':
+        return 'off'
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0) != 0:
+            return 'unavailable'
+    except (OSError, AttributeError):
+        return 'unavailable'
+    expected = os.environ.get(PARENT_PID_ENV, '')
+    if expected.isdigit() and os.getppid() != int(expected):
+        stop.signal_name = 'SIGTERM (the run script was gone at start-up)'
+        return 'parent gone'
+    return 'armed'
+
+
 def run_node_process(make_node: Callable[[], Node], node_name: str, args: list[str] | None,
                      refused: tuple[type[Exception], ...],
                      body: Callable[[Node, EventsExecutor, StopFlag], int],
@@ -46,10 +81,12 @@ def run_node_process(make_node: Callable[[], Node], node_name: str, args: list[s
     ``refused`` (a bad parameter) is printed naming the node and gives exit code 2. The
     EventsExecutor is the one every node spins (``spin_once`` with a timeout; its untimed spin
     hangs in this rclpy build). On every way out ``before_destroy(node)`` runs (the recorder
-    closes its bag there), then the node is destroyed and rclpy shut down.
+    closes its bag there), then the node is destroyed and rclpy shut down. A process started by
+    the run scripts stops when the script dies, even by SIGKILL (``stop_with_parent``).
     """
     stop = StopFlag()
     stop.install()
+    stop_with_parent(stop)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
