@@ -50,3 +50,22 @@ def test_killed_script_leaves_no_node_and_a_readable_bag(tmp_path):
         counts = dict(reader.message_counts)
     assert counts.get('/plant/state', 0) > 50
     assert 'SIGTERM' in (tmp_path / 'run' / 'logs' / 'recorder.log').read_text(errors='replace')
+
+
+def test_killed_plant_is_reported_as_stopped_early(tmp_path):
+    """SIGKILL of the plant mid-run: the summary says the run stopped early and why (it said
+    stopped_early: false), and the script's exit code is not 0."""
+    import json
+
+    params = write_scenario(tmp_path / 'long.yaml', domain_id_for('plant-killed'), plant={'duration_s': 60.0})
+    with RunningScenario(params, tmp_path / 'run') as run:
+        plant = run.pid_of('plant')
+        run.wait_for_log('plant', 'tick 0')
+        time.sleep(1.0)
+        os.kill(plant, signal.SIGKILL)
+        code, output = run.wait(timeout=120)
+    assert code != 0, output
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    assert summary['stopped_early'] is True and summary['settled'] is False
+    assert summary['failure'] == 'plant_lost'
+    assert summary['sim_time_s'] < 30.0

@@ -228,6 +228,12 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
     return series, record
 
 
+#: The outcome of a run whose plant wrote no run report.
+PLANT_LOST = 'plant_lost (the plant node wrote no run report: it was killed or it crashed)'
+#: The outcome of a run the plant calls completed whose bag holds fewer ticks than the run had.
+INCOMPLETE_RECORD = 'incomplete_record'
+
+
 def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, Any]) -> dict[str, Any]:
     """The batch runner's summary keys for a ROS run, plus the plant node's run report.
 
@@ -238,14 +244,19 @@ def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, 
     config = scenario.plant_config
     series.wall_time_s = float(plant_report.get('wall_time_s', 0.0))
     summary = summarise(series, config.criterion)
-    outcome = str(plant_report.get('outcome', 'completed'))
+    # no report: the plant process ended without writing one (killed, or it crashed), so the run
+    # cannot count as completed whatever the bag holds
+    outcome = str(plant_report.get('outcome', PLANT_LOST))
+    expected_ticks = int(round(config.duration_s / scenario.control.control_dt)) + 1
+    if outcome == 'completed' and len(series.t) < expected_ticks:
+        outcome = f'{INCOMPLETE_RECORD} ({len(series.t)} of {expected_ticks} ticks in the bag)'
     failure = ''
     if outcome.startswith('diverged'):
         failure = 'diverged'
     elif outcome.startswith('fault_stop'):
         failure = 'fault_stop'
     elif outcome != 'completed':
-        failure = outcome
+        failure = outcome.split(' (')[0]
     if failure:
         summary['settled'] = False
         summary['settle_time_s'] = float('nan')
