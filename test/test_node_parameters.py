@@ -4,9 +4,14 @@ In-process nodes on a private ROS_DOMAIN_ID; nothing is published.
 """
 from __future__ import annotations
 
-import importlib
+import sys
+from pathlib import Path
+
 
 import pytest
+
+sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
+from scenario_runs import node_class  # noqa: E402
 import rclpy
 
 from ffr.schema.scenario import CONTROLLER_SECTION, GUIDANCE_SECTION, PLANT_SECTION
@@ -18,17 +23,6 @@ from ffr_ros.processes import domain_id_for
 MODULES = {'ffr_plant_node': 'plant_node', 'controller_node': 'controller_node'}
 
 
-def _node_class(package: str, name: str) -> type:
-    """The node class of `package` (run from the repository root, the package's source folder
-    shadows the installed package: its node module is then one level deeper)."""
-    module_name = MODULES[package]
-    try:
-        module = importlib.import_module(f'{package}.{package}.{module_name}')
-    except ImportError:
-        module = importlib.import_module(f'{package}.{module_name}')
-    return getattr(module, name)
-
-
 @pytest.fixture
 def ros(monkeypatch):
     monkeypatch.setenv('ROS_DOMAIN_ID', str(domain_id_for('node-parameters')))
@@ -37,7 +31,7 @@ def ros(monkeypatch):
 
     def node(package: str, cls: str, parameters: list[str]):
         rclpy.init(args=['--ros-args', *[a for p in parameters for a in ('-p', p)]])
-        made.append(_node_class(package, cls)())
+        made.append(node_class(package, cls, MODULES[package])())
         return made[-1]
 
     yield node

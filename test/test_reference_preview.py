@@ -17,10 +17,15 @@ callbacks as the wire bytes a subscription delivers. What must hold:
 """
 from __future__ import annotations
 
-import importlib
+import sys
+from pathlib import Path
+
 
 import numpy as np
 import pytest
+
+sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
+from scenario_runs import node_class  # noqa: E402
 import rclpy
 
 from ffr.scenario.factory import build_guidance
@@ -29,16 +34,6 @@ from ffr_ros.processes import domain_id_for
 
 PERIOD_NS = 10_000_000
 SYNC = ['profile:=synchronisation', 'target_rates_deg_s:=[3.5, 3.5, 3.5]']
-
-
-def _node_class(package: str, name: str) -> type:
-    """The node class of `package` (run from the repository root, the package's source folder
-    shadows the installed package: its node module is then one level deeper)."""
-    try:
-        module = importlib.import_module(f'{package}.{package}.{package}')
-    except ImportError:
-        module = importlib.import_module(f'{package}.{package}')
-    return getattr(module, name)
 
 
 class SentBytes:
@@ -78,7 +73,7 @@ def _state(tick: int, t_ns: int, rates=(0.01, -0.02, 0.03)) -> bytes:
 
 
 def _guidance(ros, *parameters):
-    node = ros(_node_class('guidance_node', 'GuidanceNode'), [*parameters, 'wait_for_subscribers:=0'])
+    node = ros(node_class('guidance_node', 'GuidanceNode'), [*parameters, 'wait_for_subscribers:=0'])
     node.reference_pub = SentBytes()
     return node
 
@@ -120,7 +115,7 @@ def test_preview_stops_when_the_control_rate_is_not_the_plants(ros):
 
 def test_bad_preview_parameters_are_refused_by_name(ros):
     from ffr_ros.node_parameters import NodeParameterError
-    GuidanceNode = _node_class('guidance_node', 'GuidanceNode')
+    GuidanceNode = node_class('guidance_node', 'GuidanceNode')
     with pytest.raises(NodeParameterError, match=r'guidance_node\.control_rate_hz'):
         ros(GuidanceNode, [*SYNC, 'control_rate_hz:=300.0'])
     rclpy.shutdown()
@@ -129,7 +124,7 @@ def test_bad_preview_parameters_are_refused_by_name(ros):
 
 
 def test_controller_pairs_state_and_reference_by_tick_and_stamp(ros):
-    node = ros(_node_class('controller_node', 'ControllerNode'), ['law:=pd', 'strategy:=full_state', 'wait_for_subscribers:=0'])
+    node = ros(node_class('controller_node', 'ControllerNode'), ['law:=pd', 'strategy:=full_state', 'wait_for_subscribers:=0'])
     node.torque_pub, node.status_pub = SentBytes(), SentBytes()
     profile = build_guidance({'profile': 'synchronisation'})
 

@@ -18,6 +18,20 @@ REPLAY = REPO / 'scripts' / 'replay.sh'
 DEFAULT_SCENARIO = REPO / 'params' / 'chaser_sync_indi.yaml'
 
 
+def node_class(package: str, name: str, module: str | None = None) -> type:
+    """The node class `name` of `package` (module `module`, default the package's name). Run from
+    the repository root, the package's source folder shadows the installed package: its node
+    module is then one level deeper."""
+    import importlib
+
+    module = module or package
+    try:
+        found = importlib.import_module(f'{package}.{package}.{module}')
+    except ImportError:
+        found = importlib.import_module(f'{package}.{module}')
+    return getattr(found, name)
+
+
 def write_scenario(path: Path, domain_id: int, plant: dict[str, Any] | None = None,
                    guidance: dict[str, Any] | None = None, controller: dict[str, Any] | None = None,
                    base: Path = DEFAULT_SCENARIO) -> Path:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffr.errors import ControlLawError
+from ffr.gnc.laws.pd import model_inertia_matrix
 
 J_CHASER = np.array([1521.0, 1322.0, 560.0])      # kg m^2, Eq. (18)
 J_STACK = np.array([130521.0, 27282.0, 134251.0])  # kg m^2, Eq. (20)
@@ -75,14 +76,7 @@ def design_inertia(inertia: np.ndarray) -> np.ndarray:
         ControlLawError: if ``inertia`` is not 3 positive moments or a symmetric positive-definite
             3x3 tensor.
     """
-    arr = np.asarray(inertia, dtype=float)
-    if arr.shape == (3,):
-        arr = np.diag(arr)
-    if arr.shape != (3, 3) or not np.all(np.isfinite(arr)):
-        raise ControlLawError(f"inertia must be 3 moments or a 3x3 tensor in kg m^2; got {inertia!r}")
-    if np.max(np.abs(arr - arr.T)) > 1e-9 * np.max(np.abs(arr)) or np.min(np.linalg.eigvalsh(arr)) <= 0.0:
-        raise ControlLawError(f"inertia must be symmetric positive definite; got {inertia!r}")
-    return np.diag(arr).copy()
+    return np.diag(model_inertia_matrix(inertia, "inertia")).copy()
 
 
 def design_gains(inertia: np.ndarray, bandwidth: float, damping: float, rate_bandwidth: float) -> dict[str, np.ndarray]:

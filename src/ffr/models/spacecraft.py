@@ -57,11 +57,6 @@ class SpacecraftModel:
     source: str = ""
 
 
-def is_template(path: Path) -> bool:
-    """Whether the model file at `path` is built by the satellite template."""
-    return "template" in read_yaml(path)
-
-
 def _free_beam_ends(system: MultibodySystem, hub: int) -> dict[str, int]:
     """Rule 2: node -> name for nodes that end exactly one beam body and are not the hub."""
     ends: dict[int, list[str]] = {}
@@ -102,8 +97,9 @@ def spacecraft_from_file(model: str | Path, overrides: dict[str, Any] | None = N
         file_overrides["integrator"] = dict(integrator)
     if beam_inertia is not None:
         file_overrides["inertia"] = beam_inertia
-    if is_template(path):
-        kind = read_yaml(path).get("model", "chaser")
+    spec = read_yaml(path)
+    if "template" in spec:
+        kind = spec.get("model", "chaser")
         for key, value in overrides.items():
             target = TEMPLATE_OVERRIDES[key].get(kind)
             if target is None:

@@ -39,11 +39,11 @@ from ffr.gnc.slew import SlewGuidance
 from ffr.gnc.laws.indi import INDIController
 from ffr.gnc.mode_switch import ModeSwitchController
 from ffr.gnc.laws.ndi import NDIController
-from ffr.gnc.laws.pd import PDController
+from ffr.gnc.laws.pd import PDController, model_inertia_matrix
 from ffr.gnc.laws.rate import RateController
 from ffr.gnc.saturation import Saturation
 from ffr.plant.sensors import SensorModel
-from ffr.errors import ParameterError
+from ffr.errors import ControlLawError, ParameterError
 from ffr.schema.keys import Section
 from ffr.schema.scenario import (
     CONTROLLER_SECTION,
@@ -119,18 +119,15 @@ def inertia_tensor(value: Any, where: str) -> np.ndarray:
         ParameterError: naming `where` unless the tensor is finite, symmetric and positive definite.
     """
     arr = np.asarray(value, dtype=float)
-    if arr.shape == (3,):
-        arr = np.diag(arr)
-    elif arr.size == 9:
-        arr = arr.reshape(3, 3)
-    if (arr.shape != (3, 3) or not np.all(np.isfinite(arr)) or np.max(np.abs(arr - arr.T)) > 1e-9 * np.max(np.abs(arr))
-            or np.min(np.linalg.eigvalsh(arr)) <= 0.0):
+    try:
+        # the laws' own check (3 moments or a symmetric positive-definite 3x3), in the file's words
+        return model_inertia_matrix(arr.reshape(3, 3) if arr.size == 9 else arr, where).copy()
+    except ControlLawError:
         shown = value.tolist() if hasattr(value, "tolist") else value
         raise ParameterError(
             f"{where} = {shown!r} is not allowed; allowed: 3 positive principal moments or a symmetric "
             "positive-definite 3x3 matrix (9 numbers, row major), kg m^2"
-        )
-    return arr.copy()
+        ) from None
 
 
 def refuse_sensor_keys(params: dict[str, Any] | None, section: str = "controller_node") -> None:

@@ -23,7 +23,7 @@ A refused value raises :class:`ffr.errors.ParameterError` with the message
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from ffr.errors import ParameterError
@@ -79,7 +79,6 @@ class Key:
     why: str = ""
     default_note: str = ""
     node_only: bool = False
-    aliases: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
