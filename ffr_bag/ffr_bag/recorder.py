@@ -18,14 +18,30 @@ Parameters:
 - ``ready_file`` (string, optional): a file the recorder writes once every topic of
   ``ready_topics`` (default: all of ``topics``) has at least one matched publisher, so that a
   process that must not publish before the recorder listens (the lock-step plant) can wait for it.
+- ``stats_file`` (string, optional): a JSON file rewritten (atomically) every second and at the
+  end: messages per topic, messages the middleware reported lost per topic, stamps that could not
+  be read, and the recorder's ``state`` (``recording``, ``closed``, ``disk_full``,
+  ``write_failed``) with the error, for the run script.
+
+The bag is written by ``ffr.bagfile.mcap_bag.BagWriter``: every message as the bytes it arrived
+as (raw subscriptions; nothing is parsed but the leading stamp with ``timestamp_source:=header``),
+in chunks closed at least every ``CHUNK_AGE_S``, so a SIGKILL loses at most the last fraction of a
+second and ``ffr-sim bag recover`` finishes the rest. Each topic's channel is made at its first
+message and carries its publishers' offered QoS and type hash (as ``ros2 bag record`` writes them).
 
 SIGINT, SIGTERM and SIGHUP stop the recorder; messages queued or in flight at the signal are
 still taken (see `drain`) and the bag is closed (MCAP summary and metadata.yaml written) on every
-way out. A topic whose type cannot be resolved is logged and left out; the others go on.
+way out. A topic whose type cannot be resolved is logged and left out; the others go on. A full
+disk stops the recording: the space kept in reserve is given back, the bag is closed with what it
+holds, and the recorder exits with EXIT_DISK_FULL (7); any other write error gives
+EXIT_WRITE_FAILED (5).
 """
 from __future__ import annotations
 
+import errno
 import importlib
+import json
+import os
 import struct
 import sys
 import time
@@ -34,21 +50,31 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.subscription import Subscription
-from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys.base import Nodetype
 
+from ffr.bagfile.mcap_bag import BagWriter
 from ffr_bag.bag_io import MessageTypeError, bench_typestore, ensure_msgtype
 from ffr_ros.node_process import StopFlag, run_node_process
 
 if TYPE_CHECKING:
-    from rosbags.interfaces import Connection
+    from rclpy.qos import QoSProfile as _QoS
     from rosbags.typesys.store import Typestore
+
+#: Exit codes of the recorder (the run script maps them onto its own table, docs/faults.md).
+EXIT_WRITE_FAILED = 5
+EXIT_DISK_FULL = 7
+# Space held back in the bag folder (a file given back when the disk fills) so that the summary,
+# the chunk indexes and metadata.yaml can still be written: a summary is about 20 kB of schemas
+# plus 300 bytes per chunk (two chunks a second: 0.6 MB for a 1000 s run).
+RESERVE_BYTES = 512 * 1024
+STATS_PERIOD_S = 1.0
 
 # The plant steps at 1 kHz and may publish every step. Reliable delivery so that nothing is
 # dropped by the middleware; keep-last 1000 holds one second of 1 kHz traffic per topic, which
@@ -121,38 +147,85 @@ class TopicRecording:
 
     topic: str
     msgtype: str | None
-    connection: Connection | None = None
+    channel: int | None = None  # the bag's channel id, made at the first message
     stamp_from_message: bool = False
     count: int = 0
     refused: bool = False  # its type could not be used: not recorded, logged once
     last_timestamp_ns: int = 0
-    unreadable_stamps: int = 0  # messages too short for their header stamp (recorded anyway)
+    unreadable_stamps: int = 0  # messages whose bytes hold no usable stamp (recorded anyway)
+    lost: int = 0  # messages the middleware reported lost for this subscription
     subscription: Subscription | None = None
 
 
+_INFINITE_S = 2147483647  # rmw's "infinite" duration: sec 2^31 - 1, nsec 2^32 - 1
+
+
+def _duration(duration: object) -> dict[str, int]:
+    nanoseconds = int(getattr(duration, 'nanoseconds', 0))
+    sec, nsec = divmod(nanoseconds, 1_000_000_000)
+    if sec >= _INFINITE_S:
+        return {'sec': _INFINITE_S, 'nsec': 4294967295}
+    return {'sec': int(sec), 'nsec': int(nsec)}
+
+
+def qos_dict(qos: _QoS) -> dict[str, object]:
+    """An offered QoS profile as rosbag2 Jazzy writes it (metadata version 9)."""
+    return {
+        'history': qos.history.name.lower(), 'depth': int(qos.depth),
+        'reliability': qos.reliability.name.lower(), 'durability': qos.durability.name.lower(),
+        'deadline': _duration(qos.deadline), 'lifespan': _duration(qos.lifespan),
+        'liveliness': qos.liveliness.name.lower(),
+        'liveliness_lease_duration': _duration(qos.liveliness_lease_duration),
+        'avoid_ros_namespace_conventions': bool(qos.avoid_ros_namespace_conventions),
+    }
+
+
+def type_hash_text(type_hash: object) -> str:
+    """An rclpy TypeHash as the RIHS string rosbag2 writes (``RIHS01_<64 hex digits>``); '' if unset."""
+    version = int(getattr(type_hash, 'version', -1))
+    value = bytes(getattr(type_hash, 'value', b''))
+    return f'RIHS{version:02d}_{value.hex()}' if version > 0 else ''
+
+
 class BagRecorder:
-    """Owns the rosbag2 MCAP writer: adds a connection per topic and writes wire bytes."""
+    """Owns the bag writer, and the space kept in reserve beside it for closing it on a full disk."""
 
     def __init__(self, bag_path: Path, typestore: Typestore) -> None:
         self._typestore = typestore
-        self._writer = Writer(bag_path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self._writer.open()
+        self._writer = BagWriter(bag_path)
+        self._reserve = bag_path / '.ffr_reserve'
+        with open(self._reserve, 'wb') as handle:
+            os.posix_fallocate(handle.fileno(), 0, RESERVE_BYTES)
         self._closed = False
 
-    def add_topic(self, topic: str, msgtype: str) -> Connection:
-        """Register `msgtype` (from its .msg file if needed) and add the topic's connection."""
+    def add_topic(self, topic: str, msgtype: str, offered_qos: list[dict[str, object]], type_hash: str) -> int:
+        """Add the topic's channel (its schema from the .msg files once per type); its channel id."""
         ensure_msgtype(self._typestore, msgtype)
-        return self._writer.add_connection(topic, msgtype, typestore=self._typestore)
+        msgdef, _ = self._typestore.generate_msgdef(msgtype, ros_version=2)
+        return self._writer.add_channel(topic, msgtype, msgdef, offered_qos,
+                                        type_hash or self._typestore.hash_rihs01(msgtype))
 
-    def write(self, connection: Connection, timestamp_ns: int, raw: bytes) -> None:
+    def write(self, channel: int, timestamp_ns: int, raw: bytes, sequence: int) -> None:
         """Append one message's wire bytes at `timestamp_ns`."""
-        self._writer.write(connection, timestamp_ns, raw)
+        self._writer.write(channel, timestamp_ns, raw, sequence)
 
-    def close(self) -> None:
+    def tick(self) -> None:
+        """Close the open chunk when it is old enough (see BagWriter.tick)."""
+        self._writer.tick()
+
+    def release_reserve(self) -> None:
+        """Give the reserved space back to the file system (before closing on a full disk)."""
+        try:
+            self._reserve.unlink()
+        except FileNotFoundError:
+            pass
+
+    def close(self, custom_data: dict[str, str] | None = None) -> None:
         """Finish the bag (MCAP summary and metadata.yaml); safe to call twice."""
         if not self._closed:
             self._closed = True
-            self._writer.close()
+            self.release_reserve()
+            self._writer.close(custom_data)
 
 
 class RecorderNode(Node):
@@ -167,6 +240,7 @@ class RecorderNode(Node):
         self.declare_parameter('qos_depth', DEFAULT_QOS_DEPTH)
         self.declare_parameter('ready_file', '')
         self.declare_parameter('ready_topics', Parameter.Type.STRING_ARRAY)
+        self.declare_parameter('stats_file', '')
 
         bag_path = self._required('bag_path')
         topics = list(self._required('topics'))
@@ -174,6 +248,7 @@ class RecorderNode(Node):
         self._timestamp_source = self.get_parameter('timestamp_source').value
         depth = self.get_parameter('qos_depth').value
         self._validate(bag_path, topics, types, depth)
+        self._bag_path = bag_path
 
         self._qos = recorder_qos(depth)
         self._typestore = bench_typestore()
@@ -198,6 +273,11 @@ class RecorderNode(Node):
             raise RecorderError(
                 f'parameter ready_topics names {unknown}, which are not in topics; allowed: recorded topics')
         self._ready_written = not self._ready_file
+        self._stats_file = str(self.get_parameter('stats_file').value or '')
+        self._next_stats = 0.0
+        #: recording, closed, disk_full or write_failed (then ``error`` says what happened)
+        self.state = 'recording'
+        self.error = ''
         self._bag = BagRecorder(Path(bag_path), self._typestore)
         try:
             for recording in self._recordings.values():
@@ -242,7 +322,6 @@ class RecorderNode(Node):
 
     def _subscribe(self, recording: TopicRecording) -> None:
         assert recording.msgtype is not None
-        recording.connection = self._bag.add_topic(recording.topic, recording.msgtype)
         recording.stamp_from_message = (
             self._timestamp_source == 'header'
             and starts_with_stamp(self._typestore, recording.msgtype))
@@ -251,29 +330,87 @@ class RecorderNode(Node):
         def on_message(raw: bytes) -> None:
             self._record(recording, raw)
 
+        def on_lost(status: object) -> None:
+            recording.lost += int(getattr(status, 'total_count_change', 0))
+            self.get_logger().error(f'{recording.topic}: the middleware lost {recording.lost} messages so far '
+                                    '(the recorder fell behind)', throttle_duration_sec=1.0)
+
         recording.subscription = self.create_subscription(
-            msg_class, recording.topic, on_message, self._qos, raw=True)
+            msg_class, recording.topic, on_message, self._qos, raw=True,
+            event_callbacks=SubscriptionEventCallbacks(message_lost=on_lost))
         self.get_logger().info(f'subscribed to {recording.topic} [{recording.msgtype}]')
 
-    def _record(self, recording: TopicRecording, raw: bytes) -> None:
+    def _open_channel(self, recording: TopicRecording) -> int:
+        """The topic's bag channel, made now with its publishers' offered QoS and type hash."""
+        assert recording.msgtype is not None
+        publishers = self.get_publishers_info_by_topic(recording.topic)
+        offered = [qos_dict(info.qos_profile) for info in publishers]
+        hashes = [type_hash_text(info.topic_type_hash) for info in publishers if info.topic_type == recording.msgtype]
+        recording.channel = self._bag.add_topic(recording.topic, recording.msgtype, offered,
+                                                next((h for h in hashes if h), ''))
+        return recording.channel
+
+    def _stamp(self, recording: TopicRecording, raw: bytes) -> int:
         if recording.stamp_from_message:
             try:
                 timestamp = leading_stamp_ns(raw)
             except (struct.error, IndexError):
-                # Bytes too short for a stamp (a faulty publisher): recorded all the same, at the
-                # topic's last timestamp so that the bag stays in order.
-                timestamp = recording.last_timestamp_ns
-                recording.unreadable_stamps += 1
-                self.get_logger().warning(
-                    f'{recording.topic}: a message of {len(raw)} bytes has no readable stamp; recorded at '
-                    f'the topic\'s last timestamp', throttle_duration_sec=1.0)
-        else:
-            timestamp = self.get_clock().now().nanoseconds
-        assert recording.connection is not None
-        self._bag.write(recording.connection, timestamp, raw)
+                timestamp = -1
+            if timestamp >= 0:
+                return timestamp
+            # Bytes too short for a stamp, or a negative one (a faulty publisher): recorded all the
+            # same, at the topic's last timestamp so that the bag stays in order.
+            recording.unreadable_stamps += 1
+            self.get_logger().warning(
+                f'{recording.topic}: a message of {len(raw)} bytes has no usable stamp; recorded at '
+                f'the topic\'s last timestamp', throttle_duration_sec=1.0)
+            return recording.last_timestamp_ns
+        return max(0, self.get_clock().now().nanoseconds)
+
+    def _record(self, recording: TopicRecording, raw: bytes) -> None:
+        if self.state != 'recording':
+            return
+        timestamp = self._stamp(recording, raw)
+        try:
+            channel = recording.channel if recording.channel is not None else self._open_channel(recording)
+            self._bag.write(channel, timestamp, raw, recording.count)
+        except OSError as error:
+            self._write_failed(error)
+            return
         recording.last_timestamp_ns = timestamp
         recording.count += 1
         self.messages_received += 1
+
+    def _write_failed(self, error: OSError) -> None:
+        """Stop recording after a write error; a full disk is told apart (the bag is closed by close_bag)."""
+        self.state = 'disk_full' if error.errno in (errno.ENOSPC, errno.EDQUOT) else 'write_failed'
+        self.error = f'{error.strerror or error} ({error.filename or self._bag_path})'
+        self.get_logger().error(
+            f'writing the bag failed: {self.error}; recording stopped with '
+            f'{self.messages_received} messages: {self.counts()}')
+        self._bag.release_reserve()
+
+    def counts(self) -> dict[str, int]:
+        """Messages recorded per topic."""
+        return {r.topic: r.count for r in self._recordings.values()}
+
+    def write_stats(self, force: bool = False) -> None:
+        """Rewrite ``stats_file`` (atomically) once a second, or now with `force`."""
+        now = time.monotonic()
+        if not self._stats_file or (not force and now < self._next_stats):
+            return
+        self._next_stats = now + STATS_PERIOD_S
+        stats = {'state': self.state, 'error': self.error, 'counts': self.counts(),
+                 'lost': {r.topic: r.lost for r in self._recordings.values() if r.lost},
+                 'unreadable_stamps': {r.topic: r.unreadable_stamps for r in self._recordings.values()
+                                       if r.unreadable_stamps}}
+        tmp = self._stats_file + '.tmp'
+        try:
+            with open(tmp, 'w') as handle:
+                json.dump(stats, handle)
+            os.replace(tmp, self._stats_file)
+        except OSError as error:
+            self.get_logger().warning(f'could not write {self._stats_file}: {error}', throttle_duration_sec=10.0)
 
     def write_ready_file(self) -> None:
         """Write `ready_file` once every topic of `ready_topics` has a matched publisher."""
@@ -286,6 +423,15 @@ class RecorderNode(Node):
         Path(self._ready_file).write_text('matched: ' + ' '.join(self._ready_topics) + '\n')
         self._ready_written = True
         self.get_logger().info(f'every ready topic has a matched publisher: wrote {self._ready_file}')
+
+    def tick(self) -> None:
+        """Between spins: close an old chunk, rewrite the stats file when due."""
+        try:
+            self._bag.tick()
+        except OSError as error:
+            if self.state == 'recording':
+                self._write_failed(error)
+        self.write_stats()
 
     def discover_types(self) -> None:
         """Subscribe to every still untyped topic whose type now shows in the graph."""
@@ -314,10 +460,22 @@ class RecorderNode(Node):
             self._subscribe(recording)
 
     def close_bag(self) -> None:
-        """Finish the bag and log how much each topic got."""
-        self._bag.close()
-        counts = {r.topic: r.count for r in self._recordings.values()}
-        self.get_logger().info(f'bag closed; messages per topic: {counts}')
+        """Finish the bag (a channel for every subscribed topic, even without messages) and log
+        how much each topic got; on a write error the bag keeps what was written before it."""
+        try:
+            if self.state == 'recording':
+                for recording in self._recordings.values():
+                    if recording.subscription is not None and recording.channel is None:
+                        self._open_channel(recording)
+            self._bag.close({'ffr_state': 'closed' if self.state == 'recording' else self.state})
+            if self.state == 'recording':
+                self.state = 'closed'
+        except OSError as error:
+            if self.state == 'recording':
+                self._write_failed(error)
+            self.get_logger().error(f'closing the bag failed: {error}; ffr-sim bag recover can finish it')
+        self.write_stats(force=True)
+        self.get_logger().info(f'bag {self.state}; messages per topic: {self.counts()}')
 
 
 def _import_message_class(msgtype: str) -> type:
@@ -338,13 +496,14 @@ def _import_message_class(msgtype: str) -> type:
 def spin_until_stopped(node: RecorderNode, executor: EventsExecutor, stop: StopFlag) -> None:
     """Spin in short slices (the EventsExecutor's untimed spin hangs) until a stop signal."""
     next_discovery = 0.0
-    while stop.signal_name is None and rclpy.ok():
+    while stop.signal_name is None and rclpy.ok() and node.state == 'recording':
         now = time.monotonic()
         if now >= next_discovery:
             node.discover_types()
             next_discovery = now + 0.1
         node.write_ready_file()
         executor.spin_once(timeout_sec=SPIN_PERIOD_S)
+        node.tick()
 
 
 def drain(node: RecorderNode, executor: EventsExecutor) -> None:
@@ -360,7 +519,7 @@ def drain(node: RecorderNode, executor: EventsExecutor) -> None:
         executor.spin_once(timeout_sec=0.01)
     empty_spins = 0
     deadline = start + DRAIN_LIMIT_S
-    while rclpy.ok() and empty_spins < DRAIN_EMPTY_SPINS and time.monotonic() < deadline:
+    while rclpy.ok() and empty_spins < DRAIN_EMPTY_SPINS and time.monotonic() < deadline and node.state == 'recording':
         before = node.messages_received
         executor.spin_once(timeout_sec=0.0)
         empty_spins = empty_spins + 1 if node.messages_received == before else 0
@@ -369,10 +528,12 @@ def drain(node: RecorderNode, executor: EventsExecutor) -> None:
 def record(node: RecorderNode, executor: EventsExecutor, stop: StopFlag) -> int:
     """Record until a stop signal, then take what is still in flight (the bag closes on the way out)."""
     spin_until_stopped(node, executor, stop)
-    drain(node, executor)
+    if node.state == 'recording':
+        drain(node, executor)
     if stop.signal_name is not None:
         node.get_logger().info(f'stopping on {stop.signal_name}')
-    return 0
+    node.close_bag()
+    return {'disk_full': EXIT_DISK_FULL, 'write_failed': EXIT_WRITE_FAILED}.get(node.state, 0)
 
 
 def main(args: list[str] | None = None) -> int:
