@@ -10,11 +10,14 @@ PARAMS.yaml --out DIR [--report plant_report.json]`` reads a run's bag back into
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import math
 import shlex
+import shutil
 import sys
 import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -186,8 +189,13 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
     energies = _by_tick(collected['energy'], period_ns, t0_ns)
     panels = _by_tick(collected['panels'], period_ns, t0_ns)
     missing_refs = [k for k in ticks if k not in refs]
-    if missing_refs:
+    if missing_refs and missing_refs[0] == ticks[0]:
         raise RunRecordError(f'bag {str(bag)!r}: ticks {missing_refs[:10]} have no guidance reference')
+    # Ticks after the first one without its reference (the guidance was lost) are left out of the
+    # series: it ends where the loop it records stopped being the scenario's (counted below).
+    without_reference = len(missing_refs)
+    if missing_refs:
+        ticks = [k for k in ticks if k < missing_refs[0]]
     applied_msgs = sorted(collected['applied'], key=_stamp_ns)
     applied = np.zeros((len(ticks), 3))
     j = 0
@@ -221,6 +229,7 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
     gaps = [b for a, b in zip(ticks, ticks[1:]) if b != a + 1]
     record = {'truth_topic': topics[truth], 'ticks': n, 'first_tick': ticks[0], 'last_tick': ticks[-1],
               'tick_gaps': gaps,
+              'ticks_without_reference': without_reference,
               'ticks_without_state': sum(1 for k in ticks if k not in measured_ticks),
               'ticks_without_status': sum(1 for k in ticks if k not in status) if status else n,
               'ticks_without_energy': sum(1 for k in ticks if k not in energies),
@@ -232,21 +241,83 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
 PLANT_LOST = 'plant_lost (the plant node wrote no run report: it was killed or it crashed)'
 #: The outcome of a run the plant calls completed whose bag holds fewer ticks than the run had.
 INCOMPLETE_RECORD = 'incomplete_record'
+#: Exit codes of ``summarise`` (the run script's table, docs/faults.md): the summary was written
+#: but the record is incomplete, or it could not be written for a full disk.
+EXIT_RECORD_INCOMPLETE = 5
+EXIT_DISK_FULL = 7
 
 
-def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, Any]) -> dict[str, Any]:
+@dataclass
+class RunEvents:
+    """What the run script saw happen to the processes of a run (its --interrupted, --node-lost,
+    --recorder-lost arguments), and what the recorder said of itself (its stats file)."""
+
+    interrupted: str = ''
+    lost_nodes: list[str] = field(default_factory=list)
+    recorder_lost: str = ''
+    recorder: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def disk_full(self) -> bool:
+        return self.recorder.get('state') == 'disk_full'
+
+
+def record_check(published: dict[str, int], recorded: dict[str, int], recorder: dict[str, Any]) -> dict[str, Any]:
+    """Compare what each topic's publishers published with what the bag holds.
+
+    ``published``: topic -> messages the run's nodes published (their count files, at most
+    ``ffr_ros.node_process.PUBLISHED_PERIOD_S`` old for a node that was killed); ``recorded``: topic
+    -> messages in the bag. A topic is incomplete when the bag holds fewer; the recorder's own
+    count of messages the middleware reported lost is listed too.
+    """
+    incomplete = {topic: count - recorded.get(topic, 0) for topic, count in sorted(published.items())
+                  if recorded.get(topic, 0) < count}
+    lost = {topic: n for topic, n in (recorder.get('lost') or {}).items() if n}
+    return {'complete': not incomplete and not lost, 'incomplete_topics': incomplete,
+            'lost_by_middleware': lost, 'published': dict(sorted(published.items())),
+            'recorded': dict(sorted(recorded.items())), 'recorder_state': recorder.get('state', 'unknown'),
+            'recorder_error': recorder.get('error', '')}
+
+
+def honest_outcome(plant_outcome: str, events: RunEvents, record: dict[str, Any]) -> str:
+    """The run's outcome from the plant's and from what the script and the recorder saw.
+
+    A full disk or a lost recorder is the outcome whatever the plant says (it was stopped for
+    it); a node lost while the plant ran to its end or was stopped by the script is; a plant
+    that completed with a short record is ``incomplete_record``; otherwise the plant's own.
+    """
+    if events.disk_full:
+        return f'disk_full (the recorder stopped: {events.recorder.get("error", "no space left")})'
+    if events.recorder_lost:
+        return f'record_lost (the recorder {events.recorder_lost})'
+    stopped_for_it = plant_outcome == 'stopped_by_signal' and not events.interrupted
+    if events.lost_nodes and (plant_outcome == 'completed' or stopped_for_it) \
+            and not any(n.startswith('plant') for n in events.lost_nodes):
+        return f'node_lost ({", ".join(events.lost_nodes)})'
+    if plant_outcome == 'completed' and not record.get('complete', True):
+        missing = ', '.join(f'{t} {n}' for t, n in record['incomplete_topics'].items())
+        lost = ', '.join(f'{t} {n}' for t, n in record['lost_by_middleware'].items())
+        return f'{INCOMPLETE_RECORD} (missing from the bag: {missing or lost})'
+    return plant_outcome
+
+
+def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, Any],
+                events: RunEvents | None = None, record: dict[str, Any] | None = None) -> dict[str, Any]:
     """The batch runner's summary keys for a ROS run, plus the plant node's run report.
 
     The settling figures come from ``ffr.loop.closed_loop.summarise`` and the switch time from
     ``ffr.loop.batch.switch_time``; the scenario keys are those ``ffr.loop.batch.execute``
-    adds (``ffr.loop.batch.scenario_keys``), taken from the same parsed scenario.
+    adds (``ffr.loop.batch.scenario_keys``), taken from the same parsed scenario. The outcome is
+    ``honest_outcome``: ``stopped_early`` is true for every outcome but ``completed``.
     """
+    events = events or RunEvents()
+    record = record or {'complete': True, 'incomplete_topics': {}, 'lost_by_middleware': {}}
     config = scenario.plant_config
     series.wall_time_s = float(plant_report.get('wall_time_s', 0.0))
     summary = summarise(series, config.criterion)
     # no report: the plant process ended without writing one (killed, or it crashed), so the run
     # cannot count as completed whatever the bag holds
-    outcome = str(plant_report.get('outcome', PLANT_LOST))
+    outcome = honest_outcome(str(plant_report.get('outcome', PLANT_LOST)), events, record)
     expected_ticks = int(round(config.duration_s / scenario.control.control_dt)) + 1
     if outcome == 'completed' and len(series.t) < expected_ticks:
         outcome = f'{INCOMPLETE_RECORD} ({len(series.t)} of {expected_ticks} ticks in the bag)'
@@ -260,10 +331,14 @@ def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, 
     if failure:
         summary['settled'] = False
         summary['settle_time_s'] = float('nan')
-        summary['note'] = f'stopped at t = {float(series.t[-1]):g} s ({failure}): plant outcome {outcome}'
+        summary['note'] = f'stopped at t = {float(series.t[-1]):g} s ({failure}): outcome {outcome}'
         summary['stop_time_s'] = float(series.t[-1])
+    summary['outcome'] = outcome
     summary['stopped_early'] = bool(failure)
     summary['failure'] = failure
+    summary['interrupted'] = events.interrupted
+    summary['lost_nodes'] = list(events.lost_nodes)
+    summary['record'] = record
     summary['switch_time_s'] = switch_time(series)
     summary['peak_rate_deg_s'] = math.degrees(float(np.max(np.abs(series.omega))))
     summary['safety_clip_ticks'] = int(plant_report.get('clipped_ticks', 0))
@@ -274,20 +349,96 @@ def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, 
     return summary
 
 
+def published_counts(folder: Path | None) -> dict[str, int]:
+    """Topic -> messages published, added over the nodes' count files in `folder`."""
+    counts: dict[str, int] = {}
+    if folder is None or not folder.is_dir():
+        return counts
+    for path in sorted(folder.glob('*.json')):
+        try:
+            data = json.loads(path.read_text())
+        except (OSError, ValueError):
+            continue
+        for topic, count in data.items():
+            counts[topic] = counts.get(topic, 0) + int(count)
+    return counts
+
+
+def _read_json(path: Path | None) -> dict[str, Any]:
+    if path is None or not path.is_file():
+        return {}
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
 def summarise_run(bag: Path, params_path: Path, out_dir: Path, report_path: Path | None,
-                  plots: bool = True) -> dict[str, Any]:
+                  plots: bool = True, events: RunEvents | None = None,
+                  published_dir: Path | None = None) -> dict[str, Any]:
     """Write timeseries.npz, summary.json, the parameter file and plots of a ROS run into `out_dir`."""
     scenario = build_scenario(load_parameter_file(params_path))
-    plant_report: dict[str, Any] = {}
-    if report_path is not None and report_path.is_file():
-        plant_report = json.loads(report_path.read_text())
-    series, record = series_from_bag(bag, scenario.control.control_dt)
-    summary = run_summary(scenario, series, plant_report)
+    events = events or RunEvents()
+    plant_report = _read_json(report_path)
+    series, bag_record = series_from_bag(bag, scenario.control.control_dt)
+    with open_bag_reader(bag) as reader:
+        recorded = reader.message_counts
+    # only the recorded topics count (a node also publishes /parameter_events, /rosout, ...)
+    recorded_topics = set(recorded) | set((events.recorder.get('counts') or {}))
+    published = {t: n for t, n in published_counts(published_dir).items() if t in recorded_topics}
+    record = record_check(published, recorded, events.recorder)
+    summary = run_summary(scenario, series, plant_report, events, record)
     summary['scenario'] = params_path.stem
     summary['bag'] = str(bag)
-    summary['bag_record'] = record
+    summary['bag_record'] = bag_record
     params_copy = params_path if (out_dir / params_path.name).resolve() != params_path.resolve() else None
     return write_outputs(RunResult(series=series, summary=summary), out_dir, params_copy, plots)
+
+
+BYTES_PER_MESSAGE_OVERHEAD = 31 + 16  # MCAP message record head + its message-index entry
+# Bytes of each topic's CDR message as the plant, guidance and controller write them (measured
+# on the bench's bags; plant/panels grows with the number of panels, counted per panel).
+TOPIC_BYTES = {'/clock': 12, '/plant/state': 176, '/plant/imu': 332, '/plant/energy': 60,
+               '/plant/applied_torque': 60, '/guidance/reference': 200, '/controller/torque': 60,
+               '/controller/status': 120}
+PANEL_BYTES = 120
+BAG_FIXED_BYTES = 2 * 1024 * 1024  # schemas, summary, the recorder's reserve (0.5 MB) and a margin
+
+
+def expected_bag_bytes(scenario: Scenario) -> int:
+    """The size a run's bag is expected to reach: every tick's messages on every topic, plus
+    the fixed part (schemas, summary, reserve); a margin of a quarter on the per-tick part."""
+    ticks = int(round(scenario.plant_config.duration_s / scenario.control.control_dt)) + 1
+    per_tick = sum(size + BYTES_PER_MESSAGE_OVERHEAD for size in TOPIC_BYTES.values())
+    per_tick += PANEL_BYTES * 4 + BYTES_PER_MESSAGE_OVERHEAD  # plant/panels: up to four panels
+    if not scenario.control.sensor.is_ideal:
+        per_tick += TOPIC_BYTES['/plant/state'] + BYTES_PER_MESSAGE_OVERHEAD
+    return int(1.25 * ticks * per_tick) + BAG_FIXED_BYTES
+
+
+def check_space(params_path: Path, bag: Path) -> str:
+    """Refuse a run whose bag cannot fit on the file system of `bag` (its nearest existing folder).
+
+    Raises:
+        DiskSpaceError: naming the bag, the space needed and the space free.
+    """
+    scenario = build_scenario(load_parameter_file(params_path))
+    needed = expected_bag_bytes(scenario)
+    folder = Path(bag).expanduser().absolute()
+    while not folder.exists():
+        folder = folder.parent
+    free = shutil.disk_usage(folder).free
+    if free < needed:
+        raise DiskSpaceError(
+            f'bag {str(bag)!r}: this run needs about {needed / 1e6:.1f} MB '
+            f'({scenario.plant_config.duration_s:g} s of every topic) and {str(folder)!r} has '
+            f'{free / 1e6:.1f} MB free; free some space, put the bag elsewhere (--bag DIR) or run shorter')
+    return f'bag: about {needed / 1e6:.1f} MB expected, {free / 1e6:.1f} MB free on {folder}'
+
+
+class DiskSpaceError(RuntimeError):
+    """Too little free space for a run's bag."""
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -301,11 +452,19 @@ def main(argv: list[str] | None = None) -> int:
     p_prep.add_argument('out', type=Path)
     p_prep.add_argument('--duration', type=float)
     p_prep.add_argument('--mode', choices=PLANT_SECTION['mode'].choices)
+    p_space = sub.add_parser('space', help='refuse (exit 7) a run whose bag does not fit on its disk')
+    p_space.add_argument('params', type=Path)
+    p_space.add_argument('bag', type=Path)
     p_sum = sub.add_parser('summarise', help='bag -> timeseries.npz, summary.json, plots')
     p_sum.add_argument('--bag', type=Path, required=True)
     p_sum.add_argument('--params', type=Path, required=True)
     p_sum.add_argument('--out', type=Path, required=True)
     p_sum.add_argument('--report', type=Path)
+    p_sum.add_argument('--published', type=Path, help="folder of the nodes' publication counts")
+    p_sum.add_argument('--recorder-stats', type=Path, help="the recorder's stats file")
+    p_sum.add_argument('--interrupted', default='', help='the signal that stopped the run')
+    p_sum.add_argument('--node-lost', action='append', default=[], help='a node that ended during the run')
+    p_sum.add_argument('--recorder-lost', default='', help='how the recorder ended, when it did not stop as asked')
     p_sum.add_argument('--no-plots', action='store_true')
     args = parser.parse_args(argv)
     try:
@@ -316,20 +475,46 @@ def main(argv: list[str] | None = None) -> int:
             for key, value in check(args.params).items():
                 print(f'{key}={shlex.quote(str(value))}')
             return 0
-        summary = summarise_run(args.bag, args.params, args.out, args.report, plots=not args.no_plots)
+        if args.command == 'space':
+            try:
+                print(f'run_scenario.sh: {check_space(args.params, args.bag)}')
+            except DiskSpaceError as error:
+                print(f'run_scenario.sh: not enough disk space: {error}', file=sys.stderr)
+                return EXIT_DISK_FULL
+            return 0
     except ParameterError as error:
         print(f'scenario file {str(args.params)!r}: {error}', file=sys.stderr)
         return 2
     except OSError as error:
         print(f'scenario file {str(args.params)!r}: {error}', file=sys.stderr)
         return 2
+    events = RunEvents(args.interrupted, list(args.node_lost), args.recorder_lost, _read_json(args.recorder_stats))
+    try:
+        summary = summarise_run(args.bag, args.params, args.out, args.report, plots=not args.no_plots,
+                                events=events, published_dir=args.published)
+    except ParameterError as error:
+        print(f'scenario file {str(args.params)!r}: {error}', file=sys.stderr)
+        return 2
     except (BagReadError, RunRecordError) as error:
         print(f'run summary: {error}', file=sys.stderr)
-        return 3
+        return EXIT_RECORD_INCOMPLETE
+    except OSError as error:
+        if error.errno in (errno.ENOSPC, errno.EDQUOT):
+            print(f'run summary: could not write the summary into {str(args.out)!r}: {error.strerror}',
+                  file=sys.stderr)
+            return EXIT_DISK_FULL
+        print(f'run summary: {error}', file=sys.stderr)
+        return EXIT_RECORD_INCOMPLETE
     state = 'settled' if summary['settled'] else 'not settled'
-    print(f"{args.params.stem} (ROS): {state}; peak torque {summary['peak_torque_nm']:.1f} N m, "
+    print(f"{args.params.stem} (ROS): {summary['outcome']}, {state}; peak torque {summary['peak_torque_nm']:.1f} N m, "
           f"peak tip deflection {summary['peak_tip_deflection_m']:.4f} m, "
           f"{summary['sim_time_s']:g} s simulated in {summary['wall_time_s']:.1f} s wall")
+    record = summary['record']
+    if not record['complete']:
+        print(f"run summary: the record is incomplete: missing from the bag per topic "
+              f"{record['incomplete_topics']}, lost by the middleware {record['lost_by_middleware']}",
+              file=sys.stderr)
+        return EXIT_RECORD_INCOMPLETE
     return 0
 
 

@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 import ctypes
+import json
 import os
 import signal
 import sys
+import threading
 from typing import TYPE_CHECKING, Callable
 
 import rclpy
@@ -70,6 +72,56 @@ def stop_with_parent(stop: StopFlag) -> str:
     return 'armed'
 
 
+#: Set by the run scripts: a folder where each node keeps ``<node name>.json``, the messages it has
+#: published per topic, rewritten every PUBLISHED_PERIOD_S and at exit (so the count of a node
+#: killed by SIGKILL is at most that old).
+PUBLISHED_DIR_ENV = 'FFR_PUBLISHED_DIR'
+PUBLISHED_PERIOD_S = 0.5
+
+
+class PublicationCounter:
+    """Counts what each publisher of a node publishes and keeps the counts in a JSON file."""
+
+    def __init__(self, node: Node, path: str) -> None:
+        self.path = path
+        self.counts: dict[str, int] = {}
+        self._stop = threading.Event()
+        for publisher in list(node.publishers):
+            self._wrap(publisher)
+        self._thread = threading.Thread(target=self._keep_writing, name='publication-counter', daemon=True)
+        self._thread.start()
+
+    def _wrap(self, publisher: object) -> None:
+        topic = publisher.topic_name
+        counts = self.counts
+        counts.setdefault(topic, 0)
+        publish = publisher.publish
+
+        def counted(msg: object) -> None:
+            publish(msg)
+            counts[topic] += 1
+
+        publisher.publish = counted
+
+    def write(self) -> None:
+        """Write the counts (atomically: a temporary file, then rename)."""
+        tmp = f'{self.path}.tmp'
+        try:
+            with open(tmp, 'w') as handle:
+                json.dump(dict(self.counts), handle)
+            os.replace(tmp, self.path)
+        except OSError:
+            pass  # a full disk: the run script reports what it cannot compare
+
+    def _keep_writing(self) -> None:
+        while not self._stop.wait(PUBLISHED_PERIOD_S):
+            self.write()
+
+    def close(self) -> None:
+        self._stop.set()
+        self.write()
+
+
 def run_node_process(make_node: Callable[[], Node], node_name: str, args: list[str] | None,
                      refused: tuple[type[Exception], ...],
                      body: Callable[[Node, EventsExecutor, StopFlag], int],
@@ -80,7 +132,8 @@ def run_node_process(make_node: Callable[[], Node], node_name: str, args: list[s
     node has drained, acknowledged or closed what it must). A construction error of a type in
     ``refused`` (a bad parameter) is printed naming the node and gives exit code 2. The
     EventsExecutor is the one every node spins (``spin_once`` with a timeout; its untimed spin
-    hangs in this rclpy build). On every way out ``before_destroy(node)`` runs (the recorder
+    hangs in this rclpy build). With ``FFR_PUBLISHED_DIR`` set the node's publications are
+    counted per topic (``PublicationCounter``). On every way out ``before_destroy(node)`` runs (the recorder
     closes its bag there), then the node is destroyed and rclpy shut down. A process started by
     the run scripts stops when the script dies, even by SIGKILL (``stop_with_parent``).
     """
@@ -89,17 +142,23 @@ def run_node_process(make_node: Callable[[], Node], node_name: str, args: list[s
     stop_with_parent(stop)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
+    counter = None
     try:
         try:
             node = make_node()
         except refused as error:
             print(f'{node_name}: {error}', file=sys.stderr)
             return 2
+        published_dir = os.environ.get(PUBLISHED_DIR_ENV, '')
+        if published_dir:
+            counter = PublicationCounter(node, os.path.join(published_dir, f'{node_name}.json'))
         executor = EventsExecutor()
         executor.add_node(node)
         freeze_startup_objects()
         return body(node, executor, stop)
     finally:
+        if counter is not None:
+            counter.close()
         if node is not None:
             if before_destroy is not None:
                 before_destroy(node)

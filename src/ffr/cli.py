@@ -275,6 +275,14 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 
 # -- parser -----------------------------------------------------------------------------------
+def cmd_bag_recover(args: argparse.Namespace) -> int:
+    """``ffr-sim bag recover BAG``: ffr.bagfile.recovery.recover_bag; prints what the bag holds."""
+    from ffr.bagfile.recovery import recover_bag
+
+    print(recover_bag(Path(args.bag)).describe())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="ffr-sim",
@@ -327,6 +335,13 @@ def build_parser() -> argparse.ArgumentParser:
                         add_help=False)
     sp.add_argument("campaign_args", nargs=argparse.REMAINDER)
     sp.set_defaults(func=cmd_campaign)
+
+    sp = sub.add_parser("bag", help="rosbag2 MCAP bags: recover one whose recorder was killed")
+    bag_sub = sp.add_subparsers(dest="bag_command", required=True, metavar="BAG_COMMAND")
+    bp = bag_sub.add_parser("recover", help="finish a bag whose recorder did not close it (in place); "
+                                            "a finished bag is left as it is")
+    bp.add_argument("bag", metavar="BAG", help="bag folder (or its .mcap file)")
+    bp.set_defaults(func=cmd_bag_recover)
 
     sp = sub.add_parser("list", help="list the built-in models")
     sp.set_defaults(func=cmd_list)

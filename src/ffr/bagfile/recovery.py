@@ -29,6 +29,10 @@ _CHUNK_FIELDS = struct.Struct('<QQQI')
 _MESSAGE_FIELDS = struct.Struct('<HIQQ')
 
 
+#: The file in which the recorder keeps space in reserve for closing a bag on a full disk.
+RESERVE_FILE = '.ffr_reserve'
+
+
 class BagRecoveryError(InputError):
     """A path is not a rosbag2 MCAP bag this module can read; the message says why."""
 
@@ -177,6 +181,8 @@ def recover_bag(bag: Path) -> RecoveryReport:
     """
     path = bag_mcap_file(Path(bag))
     bag_dir = path.parent
+    # the space a recorder keeps in reserve (ffr_bag.recorder) is free space for the summary
+    (bag_dir / RESERVE_FILE).unlink(missing_ok=True)
     finished = is_finished(path)
     contents, cut, missing, _ = scan(path)
     size = path.stat().st_size
@@ -211,3 +217,28 @@ def recover_bag(bag: Path) -> RecoveryReport:
         os.fsync(handle.fileno())
     write_metadata(bag_dir, document)
     return RecoveryReport(bag_dir, False, contents.message_count, counts, size - cut)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m ffr.bagfile.recovery [--check] BAG``: recover BAG, or with --check exit 0 when
+    its MCAP file is finished and 1 when it is not (what run_scenario.sh asks)."""
+    import argparse
+    import sys
+
+    parser = argparse.ArgumentParser(prog='python -m ffr.bagfile.recovery')
+    parser.add_argument('--check', action='store_true', help='only tell whether the bag is finished')
+    parser.add_argument('bag', type=Path)
+    args = parser.parse_args(argv)
+    try:
+        path = bag_mcap_file(args.bag)
+        if args.check:
+            return 0 if is_finished(path) else 1
+        print(recover_bag(args.bag).describe())
+    except (BagRecoveryError, OSError) as error:
+        print(f'bag recovery: {error}', file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

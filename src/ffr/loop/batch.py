@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import sys
 import time
@@ -320,7 +321,10 @@ def write_outputs(result: RunResult, out_dir: Path, params_path: Path | None = N
         limit = np.asarray(result.summary.get("torque_limit_nm", [np.inf] * 3), dtype=float)
         files += plot_run(result.series, out_dir, torque_limit=limit, title=result.summary.get("scenario", ""))
     result.summary["files"] = files
-    (out_dir / "summary.json").write_text(json.dumps(json_ready(result.summary), indent=2) + "\n")
+    # a complete file or none: a temporary file renamed over it (an interrupted write leaves no half file)
+    tmp = out_dir / ".summary.json.tmp"
+    tmp.write_text(json.dumps(json_ready(result.summary), indent=2) + "\n")
+    os.replace(tmp, out_dir / "summary.json")
     return result.summary
 
 
