@@ -241,7 +241,7 @@ while alive plant; do
         tail -n 3 "$OUT/logs/recorder.log" >&2
         kill -INT "${PIDS[plant]}" 2>/dev/null
       else
-        LOST+=("$name ($how)")
+        LOST+=("$name $how")
         echo "run_scenario.sh: $name ended during the run ($how); the plant's fault policy handles the missing commands" >&2
       fi
     fi
@@ -252,14 +252,14 @@ reap plant
 PLANT_RC=${RC[plant]}
 if [ $PLANT_RC -ne 0 ]; then
   echo "run_scenario.sh: plant exited with $PLANT_RC:" >&2; tail -n 5 "$OUT/logs/plant.log" >&2
-  case $PLANT_RC in 2|3|4) ;; *) LOST+=("plant ($(describe_rc $PLANT_RC))") ;; esac
+  case $PLANT_RC in 2|3|4) ;; *) LOST+=("plant $(describe_rc $PLANT_RC)") ;; esac
 fi
 # Failed nodes at start (exit 2: bad parameters) say why in their logs.
 for name in guidance controller; do
   if [ -n "${PIDS[$name]:-}" ] && ! alive "$name"; then
     reap "$name"
     [ "${RC[$name]}" -eq 0 ] || { echo "run_scenario.sh: $name exited with ${RC[$name]}:" >&2; tail -n 5 "$OUT/logs/$name.log" >&2
-                                  LOST+=("$name ($(describe_rc "${RC[$name]}"))"); }
+                                  LOST+=("$name $(describe_rc "${RC[$name]}")"); }
   fi
 done
 # Controller and guidance together (each waits for the recorder to acknowledge its last

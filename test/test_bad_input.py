@@ -8,7 +8,8 @@
   command that follows a stale and a future one, and completes the run with a full bag.
 - The controller killed (SIGKILL) mid-run: with zero_torque the plant times out once
   (lockstep_timeout_s 0.5), counts a timeout per remaining tick, holds zero torque and completes
-  the run; with stop it ends the run with exit code 3. Both leave a readable bag and a summary.
+  the run; with stop it ends the run (fault_stop). Both leave a readable bag and a summary, and
+  exit with code 6 (a node of the run was lost; docs/faults.md): the run is not the scenario's.
 - SIGINT and SIGTERM to run_scenario.sh mid-run: exit 130 / 143, a finalised bag whose ticks
   have no gaps, and a summary of what was recorded.
 - Malformed parameter files: a YAML syntax error, a bad value and an unknown key stop the run
@@ -104,15 +105,16 @@ def test_controller_killed_mid_run(tmp_path, policy):
     assert 0 < commanded < 601, 'the controller was not killed mid-run'
     assert (tmp_path / 'run' / 'summary.json').exists(), f'no summary.json; run_scenario.sh said:\n{output}'
     summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    assert rc == 6, output
+    assert summary['lost_nodes'] == ['controller killed by SIGKILL']
     if policy == 'zero_torque':
-        assert rc == 0, output
         assert report['outcome'] == 'completed'
+        assert summary['outcome'] == 'node_lost (controller killed by SIGKILL)'
         assert n_states == 601
         assert report['faults'] == {'timeout': 601 - commanded}
         for k in range(commanded, 601):
             np.testing.assert_array_equal(applied[k], np.zeros(3))
     else:
-        assert rc == 3, output
         assert report['outcome'] == f'fault_stop (timeout at tick {commanded})'
         assert n_states == commanded + 1
         assert summary['stopped_early'] is True and summary['failure'] == 'fault_stop'

@@ -64,7 +64,7 @@ def test_killed_plant_is_reported_as_stopped_early(tmp_path):
         time.sleep(1.0)
         os.kill(plant, signal.SIGKILL)
         code, output = run.wait(timeout=120)
-    assert code != 0, output
+    assert code == 6, output  # a node of the run was lost (docs/faults.md)
     summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
     assert summary['stopped_early'] is True and summary['settled'] is False
     assert summary['failure'] == 'plant_lost'

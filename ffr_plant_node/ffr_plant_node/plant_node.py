@@ -96,6 +96,9 @@ COMMAND_LINE_SPECS = section_specs(PLANT_SECTION, node_only=True)
 # Ticks whose deadline was missed, listed in the run report (when they happened tells a stall of
 # the machine from a slow start or a periodic cause); the count goes on past this.
 MISSED_TICKS_KEPT = 1000
+# Publication wall times kept for the latency of a command (a command for an older tick is stale):
+# a bound, so the plant's memory does not grow with the run (it grew ~160 bytes per tick).
+PUBLISHED_WALL_KEPT = 200
 
 
 @dataclass
@@ -114,14 +117,21 @@ class RunReport:
     deadline_misses: int = 0
     missed_ticks: list[int] = field(default_factory=list)  # the first MISSED_TICKS_KEPT of them
     step_overruns: int = 0
-    latencies_s: list[float] = field(default_factory=list)
+    latencies_s: np.ndarray = field(default_factory=lambda: np.empty(0))  # the first latency_count are set
+    latency_count: int = 0
     wall_time_s: float = 0.0
     sim_time_s: float = 0.0
     stop_signal: str = ''
     phase_wall_s: Counter = field(default_factory=Counter)
 
+    def add_latency(self, seconds: float) -> None:
+        """Keep one command latency (the array is allocated once for the run: no growth per tick)."""
+        if self.latency_count < self.latencies_s.size:
+            self.latencies_s[self.latency_count] = seconds
+            self.latency_count += 1
+
     def as_dict(self) -> dict[str, Any]:
-        lat = np.asarray(self.latencies_s) * 1e3
+        lat = self.latencies_s[:self.latency_count] * 1e3
         latency = {'count': int(lat.size)}
         if lat.size:
             latency.update(median_ms=float(np.median(lat)), p99_ms=float(np.percentile(lat, 99)),
@@ -207,7 +217,7 @@ class PlantNode(Node):
         # Raw: the command's CDR bytes are unpacked by `wire` (see there why not a message object).
         self.create_subscription(Vector3Stamped, self.torque_topic, self._on_torque, qos, raw=True)
 
-        self.report = RunReport(self.mode, self.fault_policy, self.control_dt)
+        self.report = RunReport(self.mode, self.fault_policy, self.control_dt, latencies_s=np.zeros(self.n_ticks + 1))
         self.applied = np.zeros(3)
         self.lost = False
         self.published_wall: dict[int, float] = {}
@@ -267,6 +277,7 @@ class PlantNode(Node):
         self.state_pub.publish(wire.plant_state(
             measured.q_BN, measured.omega_BN_B, measured.omega_dot_BN_B, measured.theta_pseudo, k, t_ns, frame))
         self.published_wall[k] = time.monotonic()
+        self.published_wall.pop(k - PUBLISHED_WALL_KEPT, None)
         self.imu_pub.publish(wire.imu(measured.q_BN, measured.omega_BN_B, t_ns, frame,
                                       self.sensor.angle_noise_std ** 2, self.sensor.rate_noise_std ** 2))
         if self.true_state_pub is not None:
@@ -317,7 +328,7 @@ class PlantNode(Node):
                     return verdict.reason
                 self.applied = verdict.torque_B
                 self.report.clipped_ticks += int(np.any(verdict.clipped))
-                self.report.latencies_s.append(received - self.published_wall[k])
+                self.report.add_latency(received - self.published_wall[k])
                 return ''
             remaining = deadline - time.monotonic()
             if remaining <= 0.0 or stop.signal_name is not None:
@@ -445,7 +456,8 @@ class PlantNode(Node):
             k, rest = divmod(stamp_ns - self.t0_ns, self.period_ns)
             if rest == 0 and k in self.published_wall and k not in answered:
                 answered.add(k)
-                self.report.latencies_s.append(received - self.published_wall[k])
+                answered.discard(k - PUBLISHED_WALL_KEPT)
+                self.report.add_latency(received - self.published_wall[k])
                 self.report.ticks_commanded += 1
             self.applied = verdict.torque_B
             self.report.clipped_ticks += int(np.any(verdict.clipped))
@@ -492,8 +504,15 @@ class PlantNode(Node):
         data['model'] = self.model_report
         if self.report_path:
             path = Path(self.report_path)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(data, indent=2, default=str) + '\n')
+            tmp = path.with_name(f'.{path.name}.tmp')
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                tmp.write_text(json.dumps(data, indent=2, default=str) + '\n')
+                tmp.replace(path)  # a complete report or none
+            except OSError as error:
+                # a full disk: said once, clearly; the run script reports the run without a report
+                tmp.unlink(missing_ok=True)
+                self.get_logger().error(f'could not write the run report {path}: {error.strerror or error}')
         return data
 
 

@@ -36,8 +36,8 @@ LIBRARY = 'ffr_bag recorder (mcap records)'
 ROS_DISTRO = 'jazzy'
 METADATA_VERSION = 9
 # A chunk closes at this age of its first message, s: with the recorder's spin slice (0.05 s)
-# and a write, a kill loses at most about 0.6 s of messages (the issue allows one second).
-CHUNK_AGE_S = 0.5
+# and a write, a kill loses at most about 0.3 s of messages (the issue allows one second).
+CHUNK_AGE_S = 0.25
 CHUNK_BYTES = 1 << 20
 
 _MESSAGE_HEAD = struct.Struct('<BQHIQQ')  # opcode, record length, channel id, sequence, log time, publish time
