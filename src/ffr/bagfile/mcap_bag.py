@@ -219,11 +219,19 @@ class BagWriter:
         write_metadata(self.dir, metadata_document(self.dir, [], None, None, {'ffr_state': 'recording'}))
 
     def _write(self, data: bytes) -> None:
+        """Write all of `data` or nothing: a write cut by an error (a full disk) is taken back, so
+        the file ends after the last complete record and can still be closed there."""
+        start = self._offset
         view = memoryview(data)
-        while view:
-            written = self._stream.write(view)
-            view = view[written:]
-        self._offset += len(data)
+        try:
+            while view:
+                written = self._stream.write(view)
+                view = view[written:]
+        except OSError:
+            self._stream.truncate(start)
+            self._stream.seek(start)
+            raise
+        self._offset = start + len(data)
 
     def add_channel(self, topic: str, msgtype: str, msgdef: str, offered_qos: list[dict[str, Any]],
                     type_hash: str) -> int:
