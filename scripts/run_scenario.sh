@@ -226,6 +226,7 @@ echo "run_scenario.sh: $NAME, $FFR_MODE, ${FFR_DURATION_S} s, ROS_DOMAIN_ID=$ROS
 # missing commands to the plant's fault policy, and the run is reported as a lost node.
 LOST=()        # "name (how)" of each node that ended while the run needed it
 RECORDER_GONE=""
+REFUSED=0
 last_forward=$SECONDS
 while alive plant; do
   if [ -n "$STOP_SIGNAL" ] && [ $SECONDS -ne $last_forward ]; then
@@ -240,6 +241,9 @@ while alive plant; do
         echo "run_scenario.sh: the recorder ended during the run ($how); stopping the run" >&2
         tail -n 3 "$OUT/logs/recorder.log" >&2
         kill -INT "${PIDS[plant]}" 2>/dev/null
+      elif [ "${RC[$name]}" -eq 2 ]; then
+        REFUSED=1  # a bad parameter: its log says which
+        echo "run_scenario.sh: $name refused its parameters:" >&2; tail -n 5 "$OUT/logs/$name.log" >&2
       else
         LOST+=("$name $how")
         echo "run_scenario.sh: $name ended during the run ($how); the plant's fault policy handles the missing commands" >&2
@@ -259,7 +263,7 @@ for name in guidance controller; do
   if [ -n "${PIDS[$name]:-}" ] && ! alive "$name"; then
     reap "$name"
     [ "${RC[$name]}" -eq 0 ] || { echo "run_scenario.sh: $name exited with ${RC[$name]}:" >&2; tail -n 5 "$OUT/logs/$name.log" >&2
-                                  LOST+=("$name $(describe_rc "${RC[$name]}")"); }
+                                  [ "${RC[$name]}" -eq 2 ] || LOST+=("$name $(describe_rc "${RC[$name]}")"); }
   fi
 done
 # Controller and guidance together (each waits for the recorder to acknowledge its last
@@ -320,6 +324,7 @@ echo "  logs:       $OUT/logs"
 
 # One exit code, the first that applies (the table in the header and in docs/faults.md).
 [ -n "$STOP_SIGNAL" ] && exit "$(signal_code "$STOP_SIGNAL")"
+[ $REFUSED = 1 ] && exit 2
 if [ $DISK_FULL = 1 ]; then echo "run_scenario.sh: the disk filled during the run (exit 7)" >&2; exit 7; fi
 if [ ${#LOST[@]} -gt 0 ]; then echo "run_scenario.sh: lost during the run: ${LOST[*]} (exit 6)" >&2; exit 6; fi
 case $PLANT_RC in 0) ;; 2|3|4) exit $PLANT_RC ;; *) exit 6 ;; esac

@@ -449,3 +449,76 @@ def test_exit_code_table_matches_the_script():
     codes = dict(re.findall(r'^\| (\d+(?:/\d+)*) \| (.+?) \|$', doc.split('## Exit codes')[1], re.M))
     assert set(header) == set(codes)
     assert {'0', '2', '3', '4', '5', '6', '7', '129/130/143'} == set(codes)
+
+
+# -- a flood on controller/torque, recorder side ------------------------------------------------------
+FLOOD = textwrap.dedent('''
+    import sys, time
+    import rclpy
+    from rclpy.duration import Duration
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from geometry_msgs.msg import Vector3Stamped
+    from ffr_msgs.msg import PlantState
+    from sensor_msgs.msg import Imu
+    role, seconds = sys.argv[1], float(sys.argv[2])
+    rclpy.init()
+    node = Node('flood_' + role)
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    if role == 'flood':
+        pubs = [node.create_publisher(Vector3Stamped, 'controller/torque', qos)]
+        per_slice, data = 100, [bytes(rclpy.serialization.serialize_message(Vector3Stamped()))]
+    else:
+        pubs = [node.create_publisher(PlantState, 'plant/state', qos), node.create_publisher(Imu, 'plant/imu', qos)]
+        per_slice = 5
+        data = [bytes(rclpy.serialization.serialize_message(PlantState())),
+                bytes(rclpy.serialization.serialize_message(Imu()))]
+    while min(p.get_subscription_count() for p in pubs) < 1:
+        time.sleep(0.01)
+    time.sleep(0.5)
+    sent = 0
+    start = time.monotonic()
+    k = 0
+    while time.monotonic() - start < seconds:
+        k += 1
+        for _ in range(per_slice):  # 10 000 per second for the flood, 500 per topic for the loop
+            for pub, raw in zip(pubs, data):
+                pub.publish(raw)
+            sent += 1
+        delay = start + k * 0.01 - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+    elapsed = time.monotonic() - start
+    for pub in pubs:
+        pub.wait_for_all_acked(Duration(seconds=10))
+    print(f'sent {sent} per topic in {elapsed:.2f} s', flush=True)
+''')
+
+
+def test_flood_on_the_torque_topic_costs_the_recorder_no_loop_message(tmp_path):
+    """10 000 messages per second on controller/torque while the loop's topics stream at 500 Hz:
+    the bag holds every loop message (and what it got of the flood, as it arrived)."""
+    domain = domain_id_for('recorder-flood')
+    script = tmp_path / 'flood.py'
+    script.write_text(FLOOD)
+    bin_dir = Path(sys.executable).parent
+    with ProcessGroup(ros_environment(domain), tmp_path / 'logs') as group:
+        group.start('recorder', [str(bin_dir / 'ffr_recorder'), '--ros-args', '-p', f'bag_path:={tmp_path / "bag"}',
+                                 '-p', 'topics:=[plant/state, plant/imu, controller/torque]',
+                                 '-p', 'topic_types:=[ffr_msgs/msg/PlantState, sensor_msgs/msg/Imu, '
+                                       'geometry_msgs/msg/Vector3Stamped]',
+                                 '-p', f'stats_file:={tmp_path / "stats.json"}'])
+        flood = group.start('flood', [sys.executable, str(script), 'flood', '4'])
+        loop = group.start('loop', [sys.executable, str(script), 'loop', '4'])
+        assert loop.wait(timeout=120) == 0, group.log('loop')
+        assert flood.wait(timeout=120) == 0, group.log('flood')
+        assert group.stop('recorder', signal.SIGINT, timeout_s=30) == 0, group.log('recorder')
+        flood_log, loop_log = group.log('flood'), group.log('loop')
+    flood_sent = int(re.search(r'sent (\d+) per topic in ([\d.]+) s', flood_log).group(1))
+    flood_s = float(re.search(r'sent (\d+) per topic in ([\d.]+) s', flood_log).group(2))
+    loop_sent = int(re.search(r'sent (\d+) per topic', loop_log).group(1))
+    counts = _bag_counts_both_readers(tmp_path / 'bag') if (tmp_path / 'bag' / 'metadata.yaml').is_file() else {}
+    assert counts['/plant/state'] == loop_sent and counts['/plant/imu'] == loop_sent, (counts, loop_sent)
+    # the flood itself: what the reliable writer delivered, all of it here
+    assert counts['/controller/torque'] == flood_sent, (counts, flood_sent)
+    assert flood_sent / flood_s > 5000, f'the flood reached only {flood_sent / flood_s:.0f} messages/s'
