@@ -243,7 +243,8 @@ while alive plant; do
         kill -INT "${PIDS[plant]}" 2>/dev/null
       elif [ "${RC[$name]}" -eq 2 ]; then
         REFUSED=1  # a bad parameter: its log says which
-        echo "run_scenario.sh: $name refused its parameters:" >&2; tail -n 5 "$OUT/logs/$name.log" >&2
+        echo "run_scenario.sh: $name refused its parameters; stopping the run:" >&2; tail -n 5 "$OUT/logs/$name.log" >&2
+        kill -INT "${PIDS[plant]}" 2>/dev/null
       else
         LOST+=("$name $how")
         echo "run_scenario.sh: $name ended during the run ($how); the plant's fault policy handles the missing commands" >&2
