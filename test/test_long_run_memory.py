@@ -13,6 +13,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
 from scenario_runs import REPO, RunningScenario, write_scenario  # noqa: E402
 
@@ -31,6 +33,7 @@ def _rss_bytes(pid: int) -> int | None:
     return None
 
 
+@pytest.mark.timeout(1500)  # about 105 s on an idle machine; a loaded one takes several times that
 def test_long_stack_run_loses_nothing_and_the_plant_memory_is_flat(tmp_path):
     params = write_scenario(tmp_path / 'stack.yaml', domain_id_for('long-stack'), base=STACK)
     out = tmp_path / 'run'

@@ -10,6 +10,7 @@ from a ``metadata.yaml`` that disagrees with it, which is rewritten.
 """
 from __future__ import annotations
 
+import io
 import os
 import struct
 from dataclasses import dataclass
@@ -80,7 +81,7 @@ def is_finished(path: Path) -> bool:
     return tail[-8:] == MAGIC and tail[0] == Opcode.FOOTER
 
 
-def _message_indexes(records: bytes, chunk_start: int) -> dict[int, list[tuple[int, int]]]:
+def _message_indexes(records: bytes) -> dict[int, list[tuple[int, int]]]:
     """Channel id -> (log time, offset in the chunk) of every message record in a chunk's records."""
     indexes: dict[int, list[tuple[int, int]]] = {}
     pos = 0
@@ -93,12 +94,11 @@ def _message_indexes(records: bytes, chunk_start: int) -> dict[int, list[tuple[i
     return indexes
 
 
-def scan(path: Path) -> tuple[BagContents, int, dict[int, list[tuple[int, int]]] | None, set[int]]:
+def scan(path: Path) -> tuple[BagContents, int, dict[int, list[tuple[int, int]]] | None]:
     """Read the top-level records of an MCAP file up to where it is cut or its data ends.
 
-    Returns what the complete records hold, the offset where the data section may be cut, the
-    message indexes the last chunk still needs (None when it has all it needs) and the channel
-    ids whose message index for the last chunk is in the file.
+    Returns what the complete records hold, the offset where the data section may be cut, and
+    the message indexes the last chunk still lacks (None when it has all it needs).
     """
     contents = BagContents()
     size = path.stat().st_size
@@ -120,14 +120,14 @@ def scan(path: Path) -> tuple[BagContents, int, dict[int, list[tuple[int, int]]]
             if opcode != Opcode.MESSAGE_INDEX and pending_chunk is not None:
                 pending, pending_chunk, seen_indexes = None, None, set()
             if opcode == Opcode.SCHEMA:
-                schema = Schema.read(ReadDataStream(_as_stream(body)))
+                schema = Schema.read(ReadDataStream(io.BytesIO(body)))
                 contents.schemas[schema.id] = schema
             elif opcode == Opcode.CHANNEL:
-                channel = Channel.read(ReadDataStream(_as_stream(body)))
+                channel = Channel.read(ReadDataStream(io.BytesIO(body)))
                 contents.channels[channel.id] = channel
                 contents.counts.setdefault(channel.id, 0)
             elif opcode == Opcode.METADATA:
-                metadata = Metadata.read(ReadDataStream(_as_stream(body)))
+                metadata = Metadata.read(ReadDataStream(io.BytesIO(body)))
                 contents.metadata_indexes.append(MetadataIndex(offset=pos, length=9 + length, name=metadata.name))
             elif opcode == Opcode.CHUNK:
                 start_ns, end_ns, uncompressed_size, _ = _CHUNK_FIELDS.unpack_from(body, 0)
@@ -137,7 +137,7 @@ def scan(path: Path) -> tuple[BagContents, int, dict[int, list[tuple[int, int]]]
                     raise BagRecoveryError(f'{str(path)!r}: chunk at byte {pos} is {compression}-compressed; '
                                            'allowed: uncompressed chunks (as the bench recorder writes them)')
                 records = body[_CHUNK_FIELDS.size + 4 + compression_length + 8:]
-                indexes = _message_indexes(records, pos)
+                indexes = _message_indexes(records)
                 for channel_id, entries in indexes.items():
                     for log_time, _ in entries:
                         contents.note_message(channel_id, log_time)
@@ -148,7 +148,7 @@ def scan(path: Path) -> tuple[BagContents, int, dict[int, list[tuple[int, int]]]
                 contents.chunk_indexes.append(pending_chunk)
                 pending, seen_indexes = indexes, set()
             elif opcode == Opcode.MESSAGE_INDEX and pending_chunk is not None:
-                index = MessageIndex.read(ReadDataStream(_as_stream(body)))
+                index = MessageIndex.read(ReadDataStream(io.BytesIO(body)))
                 pending_chunk.message_index_offsets[index.channel_id] = pos
                 pending_chunk.message_index_length = end - (pending_chunk.chunk_start_offset
                                                             + pending_chunk.chunk_length)
@@ -158,13 +158,7 @@ def scan(path: Path) -> tuple[BagContents, int, dict[int, list[tuple[int, int]]]
     missing = None
     if pending is not None:
         missing = {cid: entries for cid, entries in pending.items() if cid not in seen_indexes} or None
-    return contents, cut, missing, seen_indexes
-
-
-def _as_stream(body: bytes):
-    import io
-
-    return io.BytesIO(body)
+    return contents, cut, missing
 
 
 def _metadata_from(bag_dir: Path, contents: BagContents, custom: dict[str, str]) -> dict:
@@ -184,7 +178,7 @@ def recover_bag(bag: Path) -> RecoveryReport:
     # the space a recorder keeps in reserve (ffr_bag.recorder) is free space for the summary
     (bag_dir / RESERVE_FILE).unlink(missing_ok=True)
     finished = is_finished(path)
-    contents, cut, missing, _ = scan(path)
+    contents, cut, missing = scan(path)
     size = path.stat().st_size
     counts = {channel.topic: contents.counts.get(cid, 0) for cid, channel in contents.channels.items()}
     if finished:
