@@ -278,7 +278,11 @@ class RecorderNode(Node):
         #: recording, closed, disk_full or write_failed (then ``error`` says what happened)
         self.state = 'recording'
         self.error = ''
-        self._bag = BagRecorder(Path(bag_path), self._typestore)
+        try:
+            self._bag = BagRecorder(Path(bag_path), self._typestore)
+        except OSError as error:
+            raise RecorderError(f'parameter bag_path={bag_path!r}: the bag cannot be written there '
+                                f'({error.strerror or error})') from None
         try:
             for recording in self._recordings.values():
                 if recording.msgtype is not None:
