@@ -139,7 +139,7 @@ def test_recorder_killed(recorder_killed):
 @pytest.fixture(scope='module')
 def recorder_stopped(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('recorder_stopped')
-    params = write_scenario(tmp / 'long.yaml', domain_id_for('recorder-stopped'), plant={'duration_s': 40.0})
+    params = write_scenario(tmp / 'long.yaml', domain_id_for('recorder-stopped'), plant={'duration_s': 20.0})
     out = tmp / 'run'
     with RunningScenario(params, out, '--no-plots') as run:
         run.wait_for_log('plant', 'tick 0 commanded')
@@ -385,7 +385,7 @@ def test_second_ctrl_c_during_the_summary(tmp_path):
 def guidance_killed(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('guidance_killed')
     params = write_scenario(tmp / 'g.yaml', domain_id_for('guidance-killed'), plant={
-        'duration_s': 12.0, 'fault_policy': 'hold_last', 'lockstep_timeout_s': 0.5})
+        'duration_s': 8.0, 'fault_policy': 'hold_last', 'lockstep_timeout_s': 0.5})
     out = tmp / 'run'
     with RunningScenario(params, out, '--no-plots') as run:
         run.wait_for_log('plant', 'tick 0 commanded')
@@ -458,6 +458,7 @@ FLOOD = textwrap.dedent('''
     from rclpy.duration import Duration
     from rclpy.node import Node
     from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import serialize_message
     from geometry_msgs.msg import Vector3Stamped
     from ffr_msgs.msg import PlantState
     from sensor_msgs.msg import Imu
@@ -467,12 +468,12 @@ FLOOD = textwrap.dedent('''
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
     if role == 'flood':
         pubs = [node.create_publisher(Vector3Stamped, 'controller/torque', qos)]
-        per_slice, data = 100, [bytes(rclpy.serialization.serialize_message(Vector3Stamped()))]
+        per_slice, data = 100, [bytes(serialize_message(Vector3Stamped()))]
     else:
         pubs = [node.create_publisher(PlantState, 'plant/state', qos), node.create_publisher(Imu, 'plant/imu', qos)]
         per_slice = 5
-        data = [bytes(rclpy.serialization.serialize_message(PlantState())),
-                bytes(rclpy.serialization.serialize_message(Imu()))]
+        data = [bytes(serialize_message(PlantState())),
+                bytes(serialize_message(Imu()))]
     while min(p.get_subscription_count() for p in pubs) < 1:
         time.sleep(0.01)
     time.sleep(0.5)
