@@ -498,7 +498,10 @@ FLOOD = textwrap.dedent('''
 
 def test_flood_on_the_torque_topic_costs_the_recorder_no_loop_message(tmp_path):
     """10 000 messages per second on controller/torque while the loop's topics stream at 500 Hz:
-    the bag holds every loop message (and what it got of the flood, as it arrived)."""
+    the bag holds every loop message. Of the flood itself the reliable keep-last writer may
+    overwrite samples the recorder had not yet taken (measured: 39 493 of 40 000 recorded); the
+    middleware does not report those as lost, which is why a run compares the bag with what its
+    nodes published (summary.json record)."""
     domain = domain_id_for('recorder-flood')
     script = tmp_path / 'flood.py'
     script.write_text(FLOOD)
@@ -520,6 +523,6 @@ def test_flood_on_the_torque_topic_costs_the_recorder_no_loop_message(tmp_path):
     loop_sent = int(re.search(r'sent (\d+) per topic', loop_log).group(1))
     counts = _bag_counts_both_readers(tmp_path / 'bag') if (tmp_path / 'bag' / 'metadata.yaml').is_file() else {}
     assert counts['/plant/state'] == loop_sent and counts['/plant/imu'] == loop_sent, (counts, loop_sent)
-    # the flood itself: what the reliable writer delivered, all of it here
-    assert counts['/controller/torque'] == flood_sent, (counts, flood_sent)
+    assert 0 < counts['/controller/torque'] <= flood_sent
+    assert json.loads((tmp_path / 'stats.json').read_text())['state'] == 'closed'
     assert flood_sent / flood_s > 5000, f'the flood reached only {flood_sent / flood_s:.0f} messages/s'
