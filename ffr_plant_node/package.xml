@@ -14,6 +14,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>ffr_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <!-- The physics, guidance and control live in the pure-Python library ffr (src/ of this

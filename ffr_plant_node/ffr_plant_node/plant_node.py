@@ -45,7 +45,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -56,8 +58,9 @@ from ffr.models.satellites import inertia_warnings
 from ffr.scenario.parameters import PLANT_KEYS, build_plant, parse_plant_section
 from ffr.schema.scenario import PLANT_SECTION
 from ffr_msgs.msg import Energy, PanelStates, PlantState
-from ffr_plant_node.torque_check import FUTURE, MALFORMED, STALE, TorqueVerdict, check_torque
-from ffr_ros import stamps, topics, wire
+from ffr_plant_node.torque_check import (BAD_STAMP, FUTURE, MALFORMED, OVERFLOW, STALE, TorqueVerdict,
+                                         check_torque)
+from ffr_ros import intruders, stamps, topics, wire
 from ffr_ros.node_parameters import (
     NodeParameterError,
     check,
@@ -68,13 +71,26 @@ from ffr_ros.node_parameters import (
     topic_spec,
 )
 from ffr_ros.node_process import SPIN_SLICE_S, StopFlag, run_node_process
-from ffr_ros.qos import ACK_TIMEOUT_S, loop_qos, wait_for_acks
+from ffr_ros.qos import ACK_TIMEOUT_S, SENTINEL_QOS, loop_qos, torque_reader_qos, wait_for_acks
 
 if TYPE_CHECKING:
     from ffr.plant.interface import HubState
 
 NODE_NAME = 'ffr_plant_node'
 TIMEOUT_FAULT = 'timeout'
+#: Outcome (and summary failure) of a run stopped by the intruder policy; exit code 5.
+INTRUDER_OUTCOME = 'intruder'
+#: Nodes of the bench itself that read plant/imu (an external controller is any other reader).
+BENCH_NODES = frozenset({'ffr_recorder', 'guidance_node', 'controller_node', NODE_NAME})
+#: After every expected peer has matched, tick 0 waits this much longer (wall, s). The plant sees
+#: its own side of each match (its writer matched the peer's reader, its reader the peer's
+#: writer); the peer's side completes a moment later, and a best-effort sample sent before it
+#: has is lost for good (tick 0 would then wait for the start-up timeout). On one host the two
+#: sides complete within a few ms of each other.
+HANDSHAKE_SETTLE_S = 0.25
+#: Torque samples kept between two looks at the queue (the plant drains it after every spin, so
+#: only a flood fills it): beyond this the oldest are dropped unread and counted as `overflow`.
+COMMAND_QUEUE_LIMIT = 256
 
 # The section keys of ffr.scenario.parameters, described for the parameter descriptors.
 # The file keys come from the schema (ffr.schema.scenario.PLANT_SECTION), so do the node-only
@@ -89,6 +105,8 @@ SECTION_SPECS = section_specs(PLANT_SECTION) + (
     topic_spec('energy_topic', topics.ENERGY_TOPIC, 'the energy balance'),
     topic_spec('applied_torque_topic', topics.APPLIED_TORQUE_TOPIC, 'the torque the plant applies'),
     topic_spec('torque_topic', topics.TORQUE_TOPIC, 'the torque commands (geometry_msgs/Vector3Stamped)'),
+    topic_spec('outcome_topic', topics.OUTCOME_TOPIC,
+               'why the run ended, once at its end (diagnostic_msgs/DiagnosticStatus)'),
 )
 
 COMMAND_LINE_SPECS = section_specs(PLANT_SECTION, node_only=True)
@@ -96,6 +114,10 @@ COMMAND_LINE_SPECS = section_specs(PLANT_SECTION, node_only=True)
 # Ticks whose deadline was missed, listed in the run report (when they happened tells a stall of
 # the machine from a slow start or a periodic cause); the count goes on past this.
 MISSED_TICKS_KEPT = 1000
+
+
+def _ignore(_data: bytes) -> None:
+    """The sentinels' callback: a transient-local foreign writer's samples are not used."""
 
 
 @dataclass
@@ -119,6 +141,11 @@ class RunReport:
     sim_time_s: float = 0.0
     stop_signal: str = ''
     phase_wall_s: Counter = field(default_factory=Counter)
+    torque_reliability: str = 'best_effort'
+    intruder_policy: str = 'stop'
+    external_controller: bool = False
+    torque_writers: list[dict[str, str]] = field(default_factory=list)  # matched at tick 0
+    intruders: list[dict[str, Any]] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
         lat = np.asarray(self.latencies_s) * 1e3
@@ -136,6 +163,9 @@ class RunReport:
             'command_latency': latency, 'wall_time_s': self.wall_time_s, 'sim_time_s': self.sim_time_s,
             'stop_signal': self.stop_signal,
             'wall_time_by_phase_s': {k: float(v) for k, v in self.phase_wall_s.items()},
+            'controller': 'external' if self.external_controller else 'controller_node',
+            'torque_reliability': self.torque_reliability, 'torque_writers': self.torque_writers,
+            'intruder_policy': self.intruder_policy, 'intruders': self.intruders,
         }
 
 
@@ -166,7 +196,7 @@ class PlantNode(Node):
                 f'control periods of {self.control_dt:g} s')
         own = {name: check(NODE_NAME, values, PLANT_SECTION[name]) for name in (
             'report_path', 'wait_for_subscribers', 'wait_for_torque_publishers', 'wait_for_file', 'startup_timeout_s',
-            'max_command_age_s', 'body_frame_id')}
+            'max_command_age_s', 'body_frame_id', 'external_controller', 'torque_reliability', 'intruder_policy')}
         self.report_path = own['report_path']
         self.wait_for_subscribers = own['wait_for_subscribers']
         self.wait_for_torque_publishers = own['wait_for_torque_publishers']
@@ -174,6 +204,9 @@ class PlantNode(Node):
         self.startup_timeout_s = own['startup_timeout_s']
         self.max_command_age_ns = stamps.period_ns(own['max_command_age_s'])
         self.body_frame_id = own['body_frame_id']
+        self.external_controller = bool(own['external_controller'])
+        self.torque_reliability = own['torque_reliability']
+        self.intruder_policy = own['intruder_policy']
         if not self.body_frame_id:
             raise NodeParameterError(f'{NODE_NAME}.body_frame_id = \'\' is not allowed; allowed: a non-empty frame id')
         self.divergence_rate = np.deg2rad(self.config.divergence_rate_limit_deg_s)
@@ -193,21 +226,57 @@ class PlantNode(Node):
 
         qos = loop_qos(ros['qos_depth'])
         topic = {key: check_topic(NODE_NAME, values, key) for key in values if key.endswith('_topic')}
-        self.clock_pub = self.create_publisher(Clock, topic['clock_topic'], qos)
-        self.state_pub = self.create_publisher(PlantState, topic['state_topic'], qos)
-        self.imu_pub = self.create_publisher(Imu, topic['imu_topic'], qos)
-        self.energy_pub = self.create_publisher(Energy, topic['energy_topic'], qos)
-        self.panels_pub = self.create_publisher(PanelStates, topic['panels_topic'], qos)
-        self.applied_pub = self.create_publisher(Vector3Stamped, topic['applied_torque_topic'], qos)
+        # The sentinels (ffr_ros.intruders) request what no bench writer offers: each of our own
+        # writers sees them as incompatible readers, which is expected and not worth a warning.
+        quiet = PublisherEventCallbacks(incompatible_qos=self._on_reader_mismatch)
+        self.clock_pub = self.create_publisher(Clock, topic['clock_topic'], qos, event_callbacks=quiet)
+        self.state_pub = self.create_publisher(PlantState, topic['state_topic'], qos, event_callbacks=quiet)
+        self.imu_pub = self.create_publisher(Imu, topic['imu_topic'], qos, event_callbacks=quiet)
+        self.energy_pub = self.create_publisher(Energy, topic['energy_topic'], qos, event_callbacks=quiet)
+        self.panels_pub = self.create_publisher(PanelStates, topic['panels_topic'], qos, event_callbacks=quiet)
+        self.applied_pub = self.create_publisher(Vector3Stamped, topic['applied_torque_topic'], qos,
+                                                 event_callbacks=quiet)
+        # Why the run ended, once, into the bag (the recorder reads it; the summary has it too).
+        self.outcome_pub = self.create_publisher(DiagnosticStatus, topic['outcome_topic'], qos,
+                                                 event_callbacks=quiet)
         # With ideal sensors plant/state is the truth: no copy of it (one DDS send per tick less).
         self.true_state_pub = (None if self.sensor_ideal
-                               else self.create_publisher(PlantState, topic['true_state_topic'], qos))
+                               else self.create_publisher(PlantState, topic['true_state_topic'], qos,
+                                                          event_callbacks=quiet))
         self.torque_topic = topic['torque_topic']
-        self.commands: deque[tuple[bytes, float]] = deque()
+        # Bounded: a flood on controller/torque costs a callback per sample, never a growing queue
+        # (the oldest beyond the limit are dropped unread and counted as `overflow`).
+        self.commands: deque[tuple[bytes, float]] = deque(maxlen=COMMAND_QUEUE_LIMIT)
         # Raw: the command's CDR bytes are unpacked by `wire` (see there why not a message object).
-        self.create_subscription(Vector3Stamped, self.torque_topic, self._on_torque, qos, raw=True)
+        self.torque_sub = self.create_subscription(
+            Vector3Stamped, self.torque_topic, self._on_torque, torque_reader_qos(ros['qos_depth'], self.torque_reliability),
+            raw=True, event_callbacks=SubscriptionEventCallbacks(
+                matched=self._on_graph_event, incompatible_qos=self._on_torque_mismatch))
 
-        self.report = RunReport(self.mode, self.fault_policy, self.control_dt)
+        # Intruder watch (ffr_ros.intruders): own identity, a sentinel on each own topic and /clock.
+        identity = intruders.identity_topic()
+        self._identity_pub = self.create_publisher(Clock, identity, 1)
+        self.own_participant = intruders.own_participant(self, identity)
+        watched = [pub.topic_name for pub in (self.clock_pub, self.state_pub, self.imu_pub, self.energy_pub,
+                                              self.panels_pub, self.applied_pub, self.outcome_pub)]
+        watched.append(self.resolve_topic_name(topic['true_state_topic']))
+        sentinel_events = SubscriptionEventCallbacks(matched=self._on_graph_event,
+                                                     incompatible_qos=self._on_graph_event)
+        types = {self.clock_pub.topic_name: Clock, self.imu_pub.topic_name: Imu,
+                 self.energy_pub.topic_name: Energy, self.panels_pub.topic_name: PanelStates,
+                 self.applied_pub.topic_name: Vector3Stamped, self.outcome_pub.topic_name: DiagnosticStatus}
+        self._sentinels = [self.create_subscription(types.get(name, PlantState), name, _ignore, SENTINEL_QOS,
+                                                    raw=True, event_callbacks=sentinel_events)
+                           for name in watched]
+        self.watched_topics = watched + [self.torque_sub.topic_name]
+        self.graph_changed = True
+        self.allowed_torque_gids: frozenset[str] | None = None  # set at tick 0 (arm_intruder_watch)
+        self.known_intruders: set[str] = set()
+        self.intruder_stop = ''
+
+        self.report = RunReport(self.mode, self.fault_policy, self.control_dt,
+                                torque_reliability=self.torque_reliability, intruder_policy=self.intruder_policy,
+                                external_controller=self.external_controller)
         self.applied = np.zeros(3)
         self.lost = False
         self.published_wall: dict[int, float] = {}
@@ -236,7 +305,78 @@ class PlantNode(Node):
             getattr(scratch, query, dict)()
 
     def _on_torque(self, data: bytes) -> None:
+        if len(self.commands) == COMMAND_QUEUE_LIMIT:
+            self.report.rejected[OVERFLOW] += 1
         self.commands.append((data, time.monotonic()))
+
+    def _on_graph_event(self, _event: object) -> None:
+        self.graph_changed = True
+
+    def _on_reader_mismatch(self, _event: object) -> None:
+        # A reader our writer cannot serve: our own sentinels, or a foreign reader (a second
+        # plant's sentinels): look at the graph.
+        self.graph_changed = True
+
+    def _on_torque_mismatch(self, event: object) -> None:
+        self.graph_changed = True
+        policy = getattr(getattr(event, 'last_policy_kind', None), 'name', '?')
+        self.get_logger().warning(
+            f'a writer on {self.torque_topic} does not match the plant\'s {self.torque_reliability} reader '
+            f'(incompatible QoS, last policy {policy}); writers: '
+            + '; '.join(e.describe() for e in intruders.writers(self, self.torque_topic)))
+
+    # -- intruders ----------------------------------------------------------------------------
+    def arm_intruder_watch(self) -> None:
+        """From tick 0 on, the torque writers matched now are the controller; any other is foreign."""
+        present = intruders.writers(self, self.torque_topic)
+        self.report.torque_writers = [e.as_dict() for e in present]
+        # One controller: when several writers are there already, none is trusted.
+        self.allowed_torque_gids = frozenset(e.gid for e in present) if len(present) <= 1 else frozenset()
+        self.graph_changed = True
+
+    def intruder_found(self) -> bool:
+        """Look for foreign writers when the graph changed; True when the run must stop now.
+
+        Costs one flag test and one matched-writer count per call unless something was
+        discovered. Under ``stop`` a matched torque writer beyond the armed one stops the run at
+        once, even before the graph can name it (named at the end, `name_intruders`), so that no
+        sample of it is applied.
+        """
+        allowed = self.allowed_torque_gids
+        extra_writer = allowed is not None and self.torque_sub.get_publisher_count() > max(len(allowed), 1)
+        if not (self.graph_changed or extra_writer):
+            return False
+        self.graph_changed = False
+        self.name_intruders()
+        if extra_writer and not self.report.intruders and self.intruder_policy == 'stop':
+            self.intruder_stop = f'a second writer matched on {self.torque_sub.topic_name} (not yet in the graph)'
+        if self.intruder_policy == 'stop' and (self.report.intruders or self.intruder_stop):
+            if not self.intruder_stop:
+                self.intruder_stop = self.report.intruders[0]['what']
+            return True
+        if extra_writer and self.intruder_policy == 'warn':
+            # warned once: the writers matched now are the new normal
+            self.allowed_torque_gids = frozenset(e.gid for e in intruders.writers(self, self.torque_topic))
+        return False
+
+    def name_intruders(self) -> None:
+        """Add every foreign writer the graph lists now to the report (once each), and log it."""
+        allowed = self.allowed_torque_gids or frozenset()
+        for endpoint in intruders.foreign_writers(self, self.watched_topics[:-1], self.own_participant):
+            self._report_intruder(endpoint)
+        if self.allowed_torque_gids is not None:
+            for endpoint in intruders.foreign_writers(self, [self.torque_topic], self.own_participant, allowed):
+                self._report_intruder(endpoint)
+
+    def _report_intruder(self, endpoint: intruders.Endpoint) -> None:
+        key = f'{endpoint.topic} {endpoint.gid}'
+        if key in self.known_intruders:
+            return
+        self.known_intruders.add(key)
+        what = intruders.describe_intruder(endpoint)
+        self.report.intruders.append({**endpoint.as_dict(), 'what': what, 'tick': self.report.ticks_published - 1,
+                                      'sim_time_s': self.report.sim_time_s})
+        self.get_logger().error(f'intruder: {what}; intruder policy {self.intruder_policy}')
 
     # -- publishing -------------------------------------------------------------------------
     def tick_ns(self, k: int) -> int:
@@ -292,6 +432,8 @@ class PlantNode(Node):
         """The verdict on one received command and its stamp (-1 for bytes that are no Vector3Stamped)."""
         try:
             command = wire.decode_vector3_stamped(data)
+        except wire.StampError:
+            return TorqueVerdict(False, BAD_STAMP, np.zeros(3), np.zeros(3, dtype=bool)), -1
         except wire.WireFormatError:
             return TorqueVerdict(False, MALFORMED, np.zeros(3), np.zeros(3, dtype=bool)), -1
         verdict = check_torque(command.vector, command.frame_id, command.stamp_ns, self.body_frame_id,
@@ -306,10 +448,12 @@ class PlantNode(Node):
             wait_s = max(wait_s, self.startup_timeout_s)
         deadline = time.monotonic() + wait_s
         while True:
+            if self.intruder_found():
+                return INTRUDER_OUTCOME
             while self.commands:
                 data, received = self.commands.popleft()
                 verdict, _ = self._judge(data, t_ns, t_ns)
-                if verdict.reason in (STALE, FUTURE, MALFORMED):
+                if verdict.reason in (STALE, FUTURE, MALFORMED, BAD_STAMP):
                     self.report.rejected[verdict.reason] += 1
                     continue
                 if not verdict.accepted:
@@ -369,6 +513,9 @@ class PlantNode(Node):
             if stop.signal_name is not None and reason == TIMEOUT_FAULT:
                 self.report.outcome = 'stopped_by_signal'
                 return
+            if reason == INTRUDER_OUTCOME:
+                self.report.outcome = f'{INTRUDER_OUTCOME} ({self.intruder_stop}; at tick {k})'
+                return
             if reason:
                 if reason == TIMEOUT_FAULT:
                     self.lost = True
@@ -404,6 +551,9 @@ class PlantNode(Node):
             now_ns = self.t0_ns + j * self.step_ns
             if j % self.steps_per_tick == 0:
                 k = j // self.steps_per_tick
+                if self.intruder_found():
+                    self.report.outcome = f'{INTRUDER_OUTCOME} ({self.intruder_stop}; at tick {k})'
+                    return
                 if k > 0 and (k - 1) not in answered:
                     self.report.deadline_misses += 1
                     if len(self.report.missed_ticks) < MISSED_TICKS_KEPT:
@@ -426,6 +576,9 @@ class PlantNode(Node):
                 # timeout: a command that arrived meanwhile is taken before the next tick is
                 # judged, instead of waiting in the executor and counting as a deadline miss.
                 executor.spin_once(timeout_sec=max(remaining, 0.0))
+                if self.commands and self.intruder_found():
+                    self.report.outcome = f'{INTRUDER_OUTCOME} ({self.intruder_stop}; at step {j})'
+                    return
                 self._take_latest(now_ns, answered)
                 if remaining <= 0.0:
                     break
@@ -453,39 +606,96 @@ class PlantNode(Node):
 
     # -- start and end ------------------------------------------------------------------------
     def wait_for_peers(self, executor: EventsExecutor, stop: StopFlag) -> bool:
-        """Wait until the subscribers and torque publishers asked for are matched."""
+        """Wait until every expected peer has matched (the start-up handshake); False on timeout.
+
+        Expected: ``wait_for_subscribers`` matched readers of plant/state + plant/imu (guidance,
+        our controller, the recorder), ``wait_for_torque_publishers`` writers of controller/torque
+        matched by the plant's reader (our controller or the flight computer), the recorder's
+        ready file, and with ``external_controller`` at least one matched plant/imu reader that is
+        not a bench node (the flight computer's). Matches are the plant's own (``matched`` counts
+        of its writers and its reader), not graph entries: a reader the graph lists but the
+        middleware has not matched yet would lose tick 0. Then HANDSHAKE_SETTLE_S more, for the
+        peers' side of the same matches. A second plant or a foreign writer on the plant's topics
+        ends the wait at once (outcome ``intruder``).
+        """
         deadline = time.monotonic() + self.startup_timeout_s
         while stop.signal_name is None:
+            if self.intruder_found():
+                return False
             subscribers = self.state_pub.get_subscription_count() + self.imu_pub.get_subscription_count()
-            publishers = self.count_publishers(self.torque_topic)
+            publishers = self.torque_sub.get_publisher_count()
             recorder_ready = not self.wait_for_file or Path(self.wait_for_file).is_file()
+            external = self.external_imu_readers()
             if (subscribers >= self.wait_for_subscribers and publishers >= self.wait_for_torque_publishers
-                    and recorder_ready):
+                    and recorder_ready and (not self.external_controller or external >= 1)):
+                settle_end = time.monotonic() + HANDSHAKE_SETTLE_S
+                while time.monotonic() < settle_end:
+                    executor.spin_once(timeout_sec=0.05)
                 # Matches between the other nodes (guidance -> controller -> recorder) are theirs
                 # to wait for: guidance and controller hold their answers until their readers are
                 # matched, and tick 0 waits up to startup_timeout_s for its torque.
                 self.commands.clear()
-                return True
+                self.arm_intruder_watch()
+                return not self.intruder_found()
             if time.monotonic() > deadline:
                 self.get_logger().error(
                     f'startup: {subscribers} of {self.wait_for_subscribers} state/imu subscriptions and '
-                    f'{publishers} of {self.wait_for_torque_publishers} torque publishers, recorder ready: '
-                    f'{recorder_ready}, after '
-                    f'{self.startup_timeout_s:g} s')
+                    f'{publishers} of {self.wait_for_torque_publishers} torque publishers matched, recorder ready: '
+                    f'{recorder_ready}'
+                    + (f', {external} flight-computer readers of plant/imu matched' if self.external_controller else '')
+                    + f' after {self.startup_timeout_s:g} s; torque writers in the graph: '
+                    + ('; '.join(e.describe() for e in intruders.writers(self, self.torque_topic)) or 'none'))
                 return False
             executor.spin_once(timeout_sec=0.05)
         return False
+
+    def external_imu_readers(self) -> int:
+        """Matched plant/imu readers that are not bench nodes (0 unless ``external_controller``).
+
+        The graph tells whose readers there are; the writer's matched count tells that all of
+        them are matched: external = matched - the bench's own readers, at most the foreign ones.
+        """
+        if not self.external_controller:
+            return 0
+        readers = self.get_subscriptions_info_by_topic(self.imu_pub.topic_name)
+        # the plant's own reader there is its sentinel, which no writer matches
+        ours = sum(1 for info in readers if info.node_name in BENCH_NODES - {NODE_NAME})
+        foreign = sum(1 for info in readers if info.node_name not in BENCH_NODES)
+        return max(0, min(foreign, self.imu_pub.get_subscription_count() - ours))
 
     def linger(self, executor: EventsExecutor, seconds: float = 0.1) -> None:
         """Take the last commands, then wait until every reader has acknowledged every sample."""
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
-        publishers = (self.clock_pub, self.state_pub, self.imu_pub, self.energy_pub, self.panels_pub, self.applied_pub)
+        publishers = (self.clock_pub, self.state_pub, self.imu_pub, self.energy_pub, self.panels_pub, self.applied_pub,
+                      self.outcome_pub)
         if self.true_state_pub is not None:
             publishers += (self.true_state_pub,)
         if not wait_for_acks(publishers, ACK_TIMEOUT_S):
             self.get_logger().warning(f'not every sample acknowledged by every reader within {ACK_TIMEOUT_S:g} s')
+
+    def publish_outcome(self) -> None:
+        """Why the run ended, into the bag: level ERROR for an intruder or a fault stop."""
+        status = DiagnosticStatus()
+        outcome = self.report.outcome
+        failed = outcome.startswith((INTRUDER_OUTCOME, 'fault_stop', 'startup_timeout'))
+        status.level = DiagnosticStatus.ERROR if failed else DiagnosticStatus.OK
+        status.name = NODE_NAME
+        status.message = outcome
+        status.hardware_id = self.own_participant
+        values = [('ticks_published', self.report.ticks_published), ('ticks_commanded', self.report.ticks_commanded),
+                  ('faults', dict(self.report.faults)), ('rejected_commands', dict(self.report.rejected))]
+        values += [(f'intruder_{i}', item['what']) for i, item in enumerate(self.report.intruders)]
+        status.values = [KeyValue(key=str(key), value=str(value)) for key, value in values]
+        self.outcome_pub.publish(status)
+
+    def name_late_intruders(self, executor: EventsExecutor, seconds: float = 1.0) -> None:
+        """A run stopped for a matched writer the graph did not list yet: wait for its name."""
+        end = time.monotonic() + seconds
+        while not self.report.intruders and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+            self.name_intruders()
 
     def write_report(self) -> dict[str, Any]:
         data = self.report.as_dict()
@@ -501,7 +711,10 @@ def run_plant(node: PlantNode, executor: EventsExecutor, stop: StopFlag) -> int:
     """Wait for the peers, run the scenario in the node's timing mode, report; the exit code."""
     wall_start = time.monotonic()
     if not node.wait_for_peers(executor, stop):
-        node.report.outcome = 'stopped_by_signal' if stop.signal_name else 'startup_timeout'
+        if node.intruder_stop:
+            node.report.outcome = f'{INTRUDER_OUTCOME} ({node.intruder_stop}; before tick 0)'
+        else:
+            node.report.outcome = 'stopped_by_signal' if stop.signal_name else 'startup_timeout'
     else:
         wall_start = time.monotonic()
         if node.mode == 'lockstep':
@@ -509,6 +722,10 @@ def run_plant(node: PlantNode, executor: EventsExecutor, stop: StopFlag) -> int:
         else:
             node.run_realtime(executor, stop)
     node.report.wall_time_s = time.monotonic() - wall_start
+    if node.report.outcome.startswith(INTRUDER_OUTCOME):
+        node.name_late_intruders(executor)
+        node.get_logger().error(f'run stopped by the intruder policy: {node.report.outcome}')
+    node.publish_outcome()
     node.linger(executor)
     node.report.stop_signal = stop.signal_name or ''
     data = node.write_report()
@@ -522,6 +739,8 @@ def run_plant(node: PlantNode, executor: EventsExecutor, stop: StopFlag) -> int:
         return 3
     if data['outcome'] == 'startup_timeout':
         return 4
+    if data['outcome'].startswith(INTRUDER_OUTCOME):
+        return 5
     return 0
 
 

@@ -12,8 +12,15 @@ NON_FINITE = 'non_finite'
 WRONG_FRAME = 'wrong_frame'
 STALE = 'stale'
 FUTURE = 'future'
-# Bytes on the torque topic that do not decode as a Vector3Stamped (set aside like STALE).
+# Bytes on the torque topic that do not decode as a Vector3Stamped, empty ones included (set
+# aside like STALE).
 MALFORMED = 'malformed'
+# A header stamp with nanosec >= 1e9: no instant at all (set aside like STALE; it must not alias
+# to the stamp of a tick).
+BAD_STAMP = 'bad_stamp'
+# Samples left unread because more arrived than the plant keeps between two looks at its queue
+# (a flood on controller/torque): counted, never judged.
+OVERFLOW = 'overflow'
 
 
 @dataclass(frozen=True)
@@ -22,7 +29,8 @@ class TorqueVerdict:
 
     Attributes:
         accepted: True when the command may be applied.
-        reason: empty when accepted, else one of NON_FINITE, WRONG_FRAME, STALE, FUTURE, MALFORMED.
+        reason: empty when accepted, else one of NON_FINITE, WRONG_FRAME, STALE, FUTURE, MALFORMED,
+            BAD_STAMP.
         torque_B: the command clipped to the plant's safety limit (N m), when accepted.
         clipped: per axis, True where the safety limit clipped the command.
     """

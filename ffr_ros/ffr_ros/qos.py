@@ -8,6 +8,7 @@ from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ffr_ros.stamps import NS_PER_S
+from ffr_ros.topics import TORQUE_TOPIC
 
 if TYPE_CHECKING:
     from collections.abc import Iterable
@@ -30,6 +31,44 @@ def loop_qos(depth: int) -> QoSProfile:
     return QoSProfile(history=LOOP_QOS.history, depth=int(depth), reliability=LOOP_QOS.reliability,
                       durability=LOOP_QOS.durability)
 
+
+def torque_reader_qos(depth: int, reliability: str) -> QoSProfile:
+    """QoS of the plant's controller/torque reader (``torque_reliability`` of its section).
+
+    ``best_effort`` (the default): a best-effort reader matches reliable and best-effort writers
+    alike (DDS's request/offer rule: a reader may ask for less than a writer offers), so a flight
+    computer on the sensor-data profile, PX4's uXRCE-DDS bridge or a reliable rclpy publisher all
+    close the loop. A reliable writer's samples then come best effort too: on one host a sample is
+    lost only when the plant's reader queue is full, and in lock-step a lost sample is a timeout
+    fault of its tick (``fault_policy``). ``reliable``: only reliable writers match, and their lost
+    samples are repaired; a best-effort writer is refused with an incompatible-QoS event
+    (RELIABILITY), which the plant logs naming the writer.
+    """
+    policy = ReliabilityPolicy.BEST_EFFORT if reliability == 'best_effort' else ReliabilityPolicy.RELIABLE
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth), reliability=policy,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+def recorder_reader_qos(topic: str, default: QoSProfile) -> QoSProfile:
+    """QoS of the recorder's reader of `topic`: ``default`` (reliable), best effort for the torque.
+
+    The torque may come from a best-effort flight computer, whose writer a reliable reader never
+    matches (the bag would miss every command and the recorder would never report ready). What
+    the plant applied is recorded reliably on plant/applied_torque whatever the writer's QoS.
+    """
+    if ('/' + topic.lstrip('/')).endswith('/' + TORQUE_TOPIC):
+        return QoSProfile(history=default.history, depth=default.depth, reliability=ReliabilityPolicy.BEST_EFFORT,
+                          durability=default.durability)
+    return default
+
+
+# The plant's watch for foreign writers on its own topics (ffr_ros.intruders): a reader that
+# no writer of the bench matches (the bench's writers are volatile), so it costs no data, but
+# every writer discovered on the topic raises either its matched event (a transient-local
+# reliable writer) or its incompatible-QoS event (any other): both counts together are the
+# writers ever seen, without a graph query per tick.
+SENTINEL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 # /clock: same reliable profile (rclpy's own /clock subscription is best effort, compatible).
 CLOCK_QOS = LOOP_QOS

@@ -36,7 +36,23 @@ _NO_LINEAR_ACCELERATION = (0.0, 0.0, 0.0, -1.0) + (0.0,) * 8
 
 
 class WireFormatError(ValueError):
-    """Bytes that are not the CDR of the expected message type (too short, wrong lengths)."""
+    """Bytes that are not the CDR of the expected message type (too short, wrong lengths, empty)."""
+
+
+class StampError(WireFormatError):
+    """A header stamp that is not normalised (``nanosec`` >= 1e9): no instant, so no tick.
+
+    ``sec = 0, nanosec = 1.01e9`` would otherwise read as 1.01 s and pass for the stamp of a tick.
+    """
+
+
+_NS_PER_S = 1_000_000_000
+
+
+def _checked_stamp_ns(sec: int, nanosec: int) -> int:
+    if nanosec >= _NS_PER_S:
+        raise StampError(f'stamp nanosec = {nanosec} is not allowed; allowed: 0 <= nanosec < 1e9 (a normalised stamp)')
+    return sec * _NS_PER_S + nanosec
 
 
 class _Layout:
@@ -262,7 +278,7 @@ class _Reader:
 
     def header(self) -> tuple[int, str]:
         sec, nanosec = self.take('i'), self.take('I')
-        return sec[0] * 1_000_000_000 + nanosec[0], self.string()
+        return _checked_stamp_ns(sec[0], nanosec[0]), self.string()
 
 
 def _is_plain_cdr(data: bytes) -> bool:
@@ -311,7 +327,7 @@ def decode_reference(data: bytes) -> DecodedReference:
 
 
 def _stamp_ns(msg) -> int:
-    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+    return _checked_stamp_ns(int(msg.header.stamp.sec), int(msg.header.stamp.nanosec))
 
 
 def _xyz(v) -> np.ndarray:
@@ -324,6 +340,8 @@ def _xyzw(q) -> np.ndarray:
 
 def _fallback(data: bytes, msg_type: type):
     from rclpy.serialization import deserialize_message
+    if len(data) < _ENCAPSULATION_BYTES:
+        raise WireFormatError(f'not a {msg_type.__name__} message: {len(data)} bytes, shorter than the CDR header')
     try:
         return deserialize_message(bytes(data), msg_type)
     except Exception as error:  # noqa: BLE001 - the middleware's own decoder failed: the bytes are bad

@@ -31,6 +31,8 @@ HUB_MODELS = ("rigid", "lumped")
 INERTIA_OPTIONS = ("consistent", "lumped")
 TIMING_MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold_last", "zero_torque", "stop")
+TORQUE_RELIABILITIES = ("best_effort", "reliable")
+INTRUDER_POLICIES = ("stop", "warn")
 PROFILES = ("synchronisation", "detumbling", "detumbling_reorientation", "reorientation", "hold", "slew", "rate_track")
 LAWS = ("pd", "ndi", "indi")
 STRATEGIES = ("rate_then_full_state", "full_state", "rate_only")
@@ -139,6 +141,14 @@ PLANT_SECTION = Section(PLANT_NODE, (
         default=5.0, low=0.0, high=3600.0, low_open=True),
     Key("fault_policy", "choice", "what the plant applies when a tick has no valid torque", default="stop",
         choices=FAULT_POLICIES),
+    Key("torque_reliability", "choice", "QoS reliability of the plant's controller/torque reader: best_effort "
+        "matches reliable and best-effort writers (a lost best-effort sample is a timeout fault of its tick); "
+        "reliable matches reliable writers only (lost samples are repaired, best-effort writers never match)",
+        default="best_effort", choices=TORQUE_RELIABILITIES),
+    Key("intruder_policy", "choice", "what the plant does when a foreign writer appears on controller/torque "
+        "(a second one), on its own topics or /clock (a second plant, a spoofer): stop ends the run at once "
+        "(exit code 5) naming the endpoint; warn names and counts it and goes on (its samples may be used)",
+        default="stop", choices=INTRUDER_POLICIES),
     Key("domain_id", "int", "ROS_DOMAIN_ID of the run (read by the run scripts)", default=0, low=0, high=101,
         why="ROS 2's domain ids that are safe on Linux whatever the participant count (0-101); "
             "the ports of 215-232 allow only a few participants"),
@@ -160,6 +170,9 @@ PLANT_SECTION = Section(PLANT_NODE, (
         low=0.0, high=3600.0, low_open=True, node_only=True),
     Key("max_command_age_s", "float", "real time: oldest command stamp still applied", "s", default=0.05,
         low=0.0, high=10.0, low_open=True, node_only=True),
+    Key("external_controller", "bool", "the torque comes from outside the bench (run_scenario.sh "
+        "--no-controller): tick 0 waits for a foreign plant/imu reader and a controller/torque writer",
+        default=False, node_only=True),
     Key("body_frame_id", "str", "frame id of the hub body frame B in every stamped message",
         default="base_link", node_only=True),
 ), topic_keys=True, description="the plant: model, integrator, run length, success criterion, sensors, timing")
