@@ -27,7 +27,7 @@ from ffr.errors import ParameterError, ScenarioError
 from ffr.models.satellites import inertia_warnings
 from ffr.scenario.parameters import (Scenario, body_inertia, build_scenario, load_parameter_file, looks_like_path,
                                     needs_model_inertia, parse_plant_section)
-from ffr.schema.scenario import PLANT_SECTION
+from ffr.schema.scenario import GUIDANCE_SECTION, PLANT_SECTION
 from ffr.schema.yaml_files import parse_yaml_text, read_text_file
 from ffr_bag.bag_io import BagReadError, open_bag_reader
 from ffr_ros import convert, stamps
@@ -271,7 +271,65 @@ def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, 
     summary['inertia_report'] = plant_report.get('model', {})
     summary['warnings'] = inertia_warnings(summary['inertia_report'])
     summary['ros'] = {key: value for key, value in plant_report.items() if key != 'model'}
+    summary.update(judged_by_what_was_applied(scenario, series, plant_report))
     return summary
+
+
+#: Relative margin below the actuator limit that still counts as "at the limit": a saturated
+#: command is the limit itself (np.clip), a flight computer's own clip may round in its last bit.
+AT_LIMIT_REL = 1e-9
+
+
+def applied_torque_figures(series: TimeSeries, limit_nm: Any) -> dict[str, Any]:
+    """Saturation, peak and statistics of the torques the plant applied (``plant/applied_torque``).
+
+    Saturation is read from what was applied, not from a controller's status: the fraction of
+    ticks with any axis at the scenario's actuator limit (``controller_node.torque_limit_nm``)
+    within AT_LIMIT_REL. For our controller this equals the fraction of ticks it clipped (a
+    clipped command is the limit exactly); an external controller is judged the same way.
+    """
+    applied = np.asarray(series.torque_applied, dtype=float)
+    limit = np.broadcast_to(np.asarray(limit_nm, dtype=float), (3,))
+    at_limit = np.abs(applied) >= limit * (1.0 - AT_LIMIT_REL)
+    return {
+        'peak_torque_nm': float(np.max(np.abs(applied))),
+        'saturation_fraction': float(np.mean(np.any(at_limit, axis=1))),
+        'torque_applied_stats': {
+            'source': '/' + APPLIED_TORQUE_TOPIC,
+            'limit_nm': limit.tolist(),
+            'ticks_at_limit_per_axis': [int(v) for v in at_limit.sum(axis=0)],
+            'rms_nm': [float(v) for v in np.sqrt(np.mean(applied ** 2, axis=0))],
+            'mean_nm': [float(v) for v in np.mean(applied, axis=0)],
+            'max_abs_nm': [float(v) for v in np.max(np.abs(applied), axis=0)],
+        },
+    }
+
+
+def controller_judged(scenario: Scenario, series: TimeSeries, plant_report: dict[str, Any]) -> dict[str, Any]:
+    """Who commanded the run, and the reference its criterion was judged on.
+
+    The criterion (``settle_*`` keys) is judged on the reference recorded on guidance/reference:
+    the one our controller used or, with an external controller, the one the flight computer was
+    sent. A flight computer that follows a reference of its own is still judged on that one; the
+    summary says so instead of leaving it silent.
+    """
+    external = plant_report.get('controller') == 'external' or set(map(str, series.mode)) == {'external'}
+    guidance = scenario.parameters.get('guidance_node', {}) or {}
+    profile = str(guidance.get('profile', GUIDANCE_SECTION['profile'].default))
+    judged = {'reference_topic': '/' + REFERENCE_TOPIC, 'guidance_profile': profile}
+    if external:
+        judged['note'] = (f'external controller: judged on the reference it was sent on /{REFERENCE_TOPIC} '
+                          f'(guidance_node profile {profile}); a flight computer following another reference '
+                          'of its own is not judged on that one')
+    return {'controller': 'external' if external else 'controller_node', 'judged_on': judged}
+
+
+def judged_by_what_was_applied(scenario: Scenario, series: TimeSeries, plant_report: dict[str, Any]) -> dict[str, Any]:
+    """The summary keys of issue 12: torque figures from what the plant applied, who commanded, intruders."""
+    out = applied_torque_figures(series, scenario.control.saturation.limit)
+    out.update(controller_judged(scenario, series, plant_report))
+    out['intruders'] = [item.get('what', '') for item in plant_report.get('intruders', [])]
+    return out
 
 
 def summarise_run(bag: Path, params_path: Path, out_dir: Path, report_path: Path | None,

@@ -65,7 +65,8 @@ class Endpoint:
         return self.gid[:2 * PARTICIPANT_PREFIX_BYTES]
 
     def describe(self) -> str:
-        node = 'no ROS node (a plain DDS writer)' if 'UNKNOWN' in self.node else f'node {self.node}'
+        plain_dds = 'UNKNOWN' in self.node or 'BARE_DDS' in self.node
+        node = 'no ROS node (a plain DDS writer)' if plain_dds else f'node {self.node}'
         return f'{node}, writer GID {self.gid}, {self.reliability}'
 
     def as_dict(self) -> dict[str, str]:
@@ -163,7 +164,7 @@ def check_domain(wait_s: float) -> int:
         rclpy.try_shutdown()
     if found:
         domain = os.environ.get('ROS_DOMAIN_ID', '0')
-        names = '; '.join(f'{e.topic}: {e.describe()}' for e in found[:4])
+        names = '; '.join(f'{e.topic}: {e.describe()}' if e.gid else f'node {e.node} in the graph' for e in found[:4])
         print(f'run_scenario.sh: ROS_DOMAIN_ID = {domain} is not allowed: another bench runs on it ({names}); '
               'allowed: a domain without a running bench (ffr_plant_node.domain_id of the file)', file=sys.stderr)
         return 2

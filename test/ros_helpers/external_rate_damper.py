@@ -13,12 +13,24 @@ that a test can check what the plant does with them:
                    (future) and six bytes that are no message (malformed), then the good one
                    (plant: all three refused, the good one applied)
 
-Run: python external_rate_damper.py --gain 500 --limit 50 [--faults]; stops on SIGINT/SIGTERM.
+With --bad-samples, before the good command of each tick with tick % 50 == 25 it sends, from the
+same writer, a command whose stamp is not normalised (sec - 1, nanosec + 1e9: the same instant
+if nanosec were allowed to overflow) with torque 7 N m on every axis, and an empty payload (plant:
+both refused one by one, the good one applied). With --flood RATE it also sends RATE commands
+per second stamped 1 ns (stale or future at every tick) from the same writer, in a thread.
+With --best-effort both its reader and its writer are best effort (the sensor-data profile of
+many flight stacks, PX4's uXRCE-DDS bridge among them).
+
+Run: python external_rate_damper.py --gain 500 --limit 50 [--faults] [--bad-samples]
+[--flood 10000] [--best-effort]; stops on SIGINT/SIGTERM.
 """
 import argparse
 import math
 import signal
+import struct
 import sys
+import threading
+import time
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -36,6 +48,9 @@ def main() -> int:
     parser.add_argument('--gain', type=float, default=500.0, help='N m s/rad')
     parser.add_argument('--limit', type=float, default=50.0, help='N m')
     parser.add_argument('--faults', action='store_true')
+    parser.add_argument('--bad-samples', action='store_true')
+    parser.add_argument('--flood', type=float, default=0.0, help='stale commands per second')
+    parser.add_argument('--best-effort', action='store_true')
     args, ros_args = parser.parse_known_args()
     stopped = []
     for signum in (signal.SIGINT, signal.SIGTERM):
@@ -44,15 +59,18 @@ def main() -> int:
     node = Node('external_rate_damper')
     # As the README asks: reliable, and 1000 deep, so that the recorder's repair requests find
     # the samples it missed still in the history.
-    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT if args.best_effort
+                     else ReliabilityPolicy.RELIABLE)
     pub = node.create_publisher(Vector3Stamped, 'controller/torque', qos)
+    lock = threading.Lock()  # the flood thread publishes on the same writer
 
     def command(stamp_ns, frame, x, y, z):
         msg = Vector3Stamped()
         msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
         msg.header.frame_id = frame
         msg.vector.x, msg.vector.y, msg.vector.z = float(x), float(y), float(z)
-        pub.publish(msg)
+        with lock:
+            pub.publish(msg)
 
     def on_imu(msg):
         stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
@@ -70,9 +88,30 @@ def main() -> int:
             command(stamp_ns - PERIOD_NS, frame, 1.0, 1.0, 1.0)
             command(stamp_ns + PERIOD_NS, frame, 1.0, 1.0, 1.0)
             pub.publish(b'\x00\x01\x00\x00\x01\x00')  # serialized bytes that end inside the header
+        if args.bad_samples and tick % 50 == 25:
+            sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+            with lock:
+                pub.publish(stamped_bytes(sec - 1, nanosec + 1_000_000_000, frame, 7.0, 7.0, 7.0))
+                pub.publish(b'')
         command(stamp_ns, frame, *torque)
 
     node.create_subscription(Imu, 'plant/imu', on_imu, qos)
+    if args.flood > 0.0:
+        stale = stamped_bytes(0, 1, 'base_link', 1.0, 1.0, 1.0)
+
+        def flood():
+            batch = max(1, int(args.flood / 1000.0))  # a batch every millisecond
+            start, sent = time.monotonic(), 0
+            while not stopped:
+                with lock:
+                    for _ in range(batch):
+                        pub.publish(stale)
+                sent += batch
+                delay = start + sent / args.flood - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+
+        threading.Thread(target=flood, daemon=True).start()
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     while not stopped and rclpy.ok():
@@ -80,6 +119,14 @@ def main() -> int:
     node.destroy_node()
     rclpy.try_shutdown()
     return 0
+
+
+def stamped_bytes(sec, nanosec, frame, x, y, z):
+    """CDR (little endian) of a Vector3Stamped with any stamp fields, normalised or not."""
+    name = frame.encode() + b'\x00'
+    head = struct.pack('<4siII', b'\x00\x01\x00\x00', sec, nanosec, len(name)) + name
+    head += b'\x00' * (-(len(head) - 4) % 8)
+    return head + struct.pack('<3d', x, y, z)
 
 
 if __name__ == '__main__':
