@@ -86,6 +86,8 @@ def _messages(bag: Path) -> dict[str, list]:
 def test_two_lockstep_runs_record_identical_payloads(runs):
     a = _messages(runs['ros_a'] / 'bag')
     b = _messages(runs['ros_b'] / 'bag')
+    # plant/outcome: one message at the end, stamped on receipt (it has no header): same payload
+    assert [m for _, m in a.pop('/plant/outcome')] == [m for _, m in b.pop('/plant/outcome')]
     assert set(a) == set(b) == set(TOPICS)
     for topic in TOPICS:
         assert len(a[topic]) == len(b[topic]) == TICKS, topic
@@ -96,6 +98,7 @@ def test_bag_holds_every_topic_once_per_tick_without_gaps(runs):
     with open_bag_reader(runs['ros_a'] / 'bag') as reader:
         counts = dict(reader.message_counts)
         assert counts.pop('/plant/true_state', 0) == 0  # ideal sensor: plant/state is the truth
+        assert counts.pop('/plant/outcome') == 1  # why the run ended, once
         assert counts == {topic: TICKS for topic in TOPICS}
         stamps: dict[str, list[int]] = {}
         ticks: dict[str, list[int]] = {}

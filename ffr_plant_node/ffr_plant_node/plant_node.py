@@ -91,6 +91,8 @@ HANDSHAKE_SETTLE_S = 0.25
 #: Torque samples kept between two looks at the queue (the plant drains it after every spin, so
 #: only a flood fills it): beyond this the oldest are dropped unread and counted as `overflow`.
 COMMAND_QUEUE_LIMIT = 256
+#: How long a foreign writer may stay without a node name before it is reported without one (s).
+NAME_WAIT_S = 1.0
 
 # The section keys of ffr.scenario.parameters, described for the parameter descriptors.
 # The file keys come from the schema (ffr.schema.scenario.PLANT_SECTION), so do the node-only
@@ -146,6 +148,7 @@ class RunReport:
     external_controller: bool = False
     torque_writers: list[dict[str, str]] = field(default_factory=list)  # matched at tick 0
     intruders: list[dict[str, Any]] = field(default_factory=list)
+    intruder_stop: dict[str, Any] = field(default_factory=dict)  # tick and wall time of the stop
 
     def as_dict(self) -> dict[str, Any]:
         lat = np.asarray(self.latencies_s) * 1e3
@@ -166,6 +169,7 @@ class RunReport:
             'controller': 'external' if self.external_controller else 'controller_node',
             'torque_reliability': self.torque_reliability, 'torque_writers': self.torque_writers,
             'intruder_policy': self.intruder_policy, 'intruders': self.intruders,
+            'intruder_stop': self.intruder_stop,
         }
 
 
@@ -260,18 +264,26 @@ class PlantNode(Node):
         watched = [pub.topic_name for pub in (self.clock_pub, self.state_pub, self.imu_pub, self.energy_pub,
                                               self.panels_pub, self.applied_pub, self.outcome_pub)]
         watched.append(self.resolve_topic_name(topic['true_state_topic']))
-        sentinel_events = SubscriptionEventCallbacks(matched=self._on_graph_event,
-                                                     incompatible_qos=self._on_graph_event)
         types = {self.clock_pub.topic_name: Clock, self.imu_pub.topic_name: Imu,
                  self.energy_pub.topic_name: Energy, self.panels_pub.topic_name: PanelStates,
                  self.applied_pub.topic_name: Vector3Stamped, self.outcome_pub.topic_name: DiagnosticStatus}
-        self._sentinels = [self.create_subscription(types.get(name, PlantState), name, _ignore, SENTINEL_QOS,
-                                                    raw=True, event_callbacks=sentinel_events)
-                           for name in watched]
+        # Writers each sentinel has seen (matched + incompatible, from the events' total counts)
+        # and how many of them are the plant's own: one per topic it publishes.
+        self.writers_seen: dict[str, dict[str, int]] = {name: {'matched': 0, 'incompatible': 0} for name in watched}
+        self.own_writers = {name: 1 for name in watched}
+        if self.true_state_pub is None:
+            self.own_writers[watched[-1]] = 0
+        self.suspected_topic = ''
+        self._sentinels = [
+            self.create_subscription(types.get(name, PlantState), name, _ignore, SENTINEL_QOS, raw=True,
+                                     event_callbacks=self._sentinel_events(name))
+            for name in watched]
         self.watched_topics = watched + [self.torque_sub.topic_name]
         self.graph_changed = True
         self.allowed_torque_gids: frozenset[str] | None = None  # set at tick 0 (arm_intruder_watch)
         self.known_intruders: set[str] = set()
+        # foreign writers seen whose node the graph cannot name yet (endpoint, first seen)
+        self.pending_intruders: dict[str, tuple[intruders.Endpoint, float]] = {}
         self.intruder_stop = ''
 
         self.report = RunReport(self.mode, self.fault_policy, self.control_dt,
@@ -312,6 +324,20 @@ class PlantNode(Node):
     def _on_graph_event(self, _event: object) -> None:
         self.graph_changed = True
 
+    def _sentinel_events(self, topic_name: str) -> SubscriptionEventCallbacks:
+        """Events of the sentinel on `topic_name`: a writer beyond the plant's own is foreign.
+
+        Counted from the events themselves, not the graph: the graph may list the writer a
+        moment after the event (and the node's name later still).
+        """
+        def seen(kind: str, event: Any) -> None:
+            self.writers_seen[topic_name][kind] = int(event.total_count)
+            self.graph_changed = True
+            if sum(self.writers_seen[topic_name].values()) > self.own_writers[topic_name] and not self.suspected_topic:
+                self.suspected_topic = topic_name
+        return SubscriptionEventCallbacks(matched=lambda event: seen('matched', event),
+                                          incompatible_qos=lambda event: seen('incompatible', event))
+
     def _on_reader_mismatch(self, _event: object) -> None:
         # A reader our writer cannot serve: our own sentinels, or a foreign reader (a second
         # plant's sentinels): look at the graph.
@@ -348,24 +374,53 @@ class PlantNode(Node):
             return False
         self.graph_changed = False
         self.name_intruders()
-        if extra_writer and not self.report.intruders and self.intruder_policy == 'stop':
-            self.intruder_stop = f'a second writer matched on {self.torque_sub.topic_name} (not yet in the graph)'
-        if self.intruder_policy == 'stop' and (self.report.intruders or self.intruder_stop):
+        seen = self.report.intruders or self.pending_intruders
+        if not seen and self.intruder_policy == 'stop':
+            if extra_writer:
+                self.intruder_stop = f'a second writer matched on {self.torque_sub.topic_name} (not yet in the graph)'
+            elif self.suspected_topic:
+                self.intruder_stop = f'a foreign writer on {self.suspected_topic} (not yet in the graph)'
+        if self.intruder_policy == 'stop' and (seen or self.intruder_stop):
             if not self.intruder_stop:
-                self.intruder_stop = self.report.intruders[0]['what']
+                self.intruder_stop = (self.report.intruders[0]['what'] if self.report.intruders else
+                                      intruders.describe_intruder(next(iter(self.pending_intruders.values()))[0]))
+            if not self.report.intruder_stop:
+                self.report.intruder_stop = {'tick': self.report.ticks_published - 1, 'wall_s': time.time(),
+                                             'why': self.intruder_stop}
             return True
         if extra_writer and self.intruder_policy == 'warn':
             # warned once: the writers matched now are the new normal
             self.allowed_torque_gids = frozenset(e.gid for e in intruders.writers(self, self.torque_topic))
         return False
 
-    def name_intruders(self) -> None:
-        """Add every foreign writer the graph lists now to the report (once each), and log it."""
+    def name_intruders(self, force: bool = False) -> None:
+        """Add every foreign writer the graph lists now to the report (once each), and log it.
+
+        A ROS writer's node name reaches the graph a moment after the writer itself (it travels
+        on its own topic, ros_discovery_info): a writer without a node name is held back up to
+        NAME_WAIT_S (the run stops meanwhile under ``stop``), then reported as it is (a plain DDS
+        writer has no node name at all), or at once with `force`.
+        """
         allowed = self.allowed_torque_gids or frozenset()
-        for endpoint in intruders.foreign_writers(self, self.watched_topics[:-1], self.own_participant):
-            self._report_intruder(endpoint)
+        found = intruders.foreign_writers(self, self.watched_topics[:-1], self.own_participant)
         if self.allowed_torque_gids is not None:
-            for endpoint in intruders.foreign_writers(self, [self.torque_topic], self.own_participant, allowed):
+            found += intruders.foreign_writers(self, [self.torque_topic], self.own_participant, allowed)
+        now = time.monotonic()
+        for endpoint in found:
+            key = f'{endpoint.topic} {endpoint.gid}'
+            if key in self.known_intruders:
+                continue
+            first_seen = self.pending_intruders.get(key, (endpoint, now))[1]
+            if endpoint.named or force or now - first_seen > NAME_WAIT_S:
+                self.pending_intruders.pop(key, None)
+                self._report_intruder(endpoint)
+            else:
+                self.pending_intruders[key] = (endpoint, first_seen)
+        if self.pending_intruders:
+            self.graph_changed = True  # look again at the next check
+        if force:
+            for key, (endpoint, _) in list(self.pending_intruders.items()):
+                self.pending_intruders.pop(key)
                 self._report_intruder(endpoint)
 
     def _report_intruder(self, endpoint: intruders.Endpoint) -> None:
@@ -374,8 +429,14 @@ class PlantNode(Node):
             return
         self.known_intruders.add(key)
         what = intruders.describe_intruder(endpoint)
-        self.report.intruders.append({**endpoint.as_dict(), 'what': what, 'tick': self.report.ticks_published - 1,
-                                      'sim_time_s': self.report.sim_time_s})
+        tick = self.report.ticks_published - 1
+        # wall clock (s since the epoch) of the detection and of the tick in progress, to compare
+        # with the intruder's own time of match
+        offset = time.time() - time.monotonic()
+        published = self.published_wall.get(tick)
+        self.report.intruders.append({**endpoint.as_dict(), 'what': what, 'tick': tick,
+                                      'sim_time_s': self.report.sim_time_s, 'detected_wall_s': time.time(),
+                                      'tick_published_wall_s': None if published is None else published + offset})
         self.get_logger().error(f'intruder: {what}; intruder policy {self.intruder_policy}')
 
     # -- publishing -------------------------------------------------------------------------
@@ -683,19 +744,20 @@ class PlantNode(Node):
         status.level = DiagnosticStatus.ERROR if failed else DiagnosticStatus.OK
         status.name = NODE_NAME
         status.message = outcome
-        status.hardware_id = self.own_participant
+        status.hardware_id = ''  # the same bag payload for the same parameters
         values = [('ticks_published', self.report.ticks_published), ('ticks_commanded', self.report.ticks_commanded),
                   ('faults', dict(self.report.faults)), ('rejected_commands', dict(self.report.rejected))]
         values += [(f'intruder_{i}', item['what']) for i, item in enumerate(self.report.intruders)]
         status.values = [KeyValue(key=str(key), value=str(value)) for key, value in values]
         self.outcome_pub.publish(status)
 
-    def name_late_intruders(self, executor: EventsExecutor, seconds: float = 1.0) -> None:
-        """A run stopped for a matched writer the graph did not list yet: wait for its name."""
-        end = time.monotonic() + seconds
-        while not self.report.intruders and time.monotonic() < end:
+    def name_late_intruders(self, executor: EventsExecutor) -> None:
+        """A run stopped for a writer the graph did not list or name yet: wait for its name."""
+        end = time.monotonic() + NAME_WAIT_S
+        while (self.pending_intruders or not self.report.intruders) and time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
             self.name_intruders()
+        self.name_intruders(force=True)
 
     def write_report(self) -> dict[str, Any]:
         data = self.report.as_dict()
@@ -724,6 +786,10 @@ def run_plant(node: PlantNode, executor: EventsExecutor, stop: StopFlag) -> int:
     node.report.wall_time_s = time.monotonic() - wall_start
     if node.report.outcome.startswith(INTRUDER_OUTCOME):
         node.name_late_intruders(executor)
+        if node.report.intruders:  # the outcome names the first intruder as the graph names it now
+            where = node.report.outcome.rsplit('; ', 1)[-1]
+            node.report.outcome = f"{INTRUDER_OUTCOME} ({node.report.intruders[0]['what']}; {where}"
+            node.report.intruder_stop['why'] = node.report.intruders[0]['what']
         node.get_logger().error(f'run stopped by the intruder policy: {node.report.outcome}')
     node.publish_outcome()
     node.linger(executor)

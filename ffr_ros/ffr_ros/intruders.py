@@ -64,9 +64,18 @@ class Endpoint:
     def participant(self) -> str:
         return self.gid[:2 * PARTICIPANT_PREFIX_BYTES]
 
+    @property
+    def named(self) -> bool:
+        """False while the graph has the writer but not yet its node (or never: a plain DDS writer)."""
+        return '_NODE_NAME_UNKNOWN_' not in self.node
+
     def describe(self) -> str:
-        plain_dds = 'UNKNOWN' in self.node or 'BARE_DDS' in self.node
-        node = 'no ROS node (a plain DDS writer)' if plain_dds else f'node {self.node}'
+        if 'BARE_DDS' in self.node:
+            node = 'no ROS node (a plain DDS writer)'
+        elif not self.named:
+            node = 'node not in the graph (yet)'
+        else:
+            node = f'node {self.node}'
         return f'{node}, writer GID {self.gid}, {self.reliability}'
 
     def as_dict(self) -> dict[str, str]:
@@ -140,13 +149,47 @@ def benches_on_domain(node: Node) -> list[Endpoint]:
     return found
 
 
+#: RTPS well-known ports (DDSI-RTPS 2.x, 9.6.1.1, used by Fast DDS, Cyclone DDS and Connext alike):
+#: domain d owns the UDP ports PB + DG * d ... PB + DG * (d + 1) - 1.
+RTPS_PORT_BASE = 7400
+RTPS_DOMAIN_GAIN = 250
+
+
+def udp_ports_in_use() -> set[int]:
+    """Local UDP ports bound on this host (Linux: /proc/net/udp and udp6); empty where unreadable."""
+    ports: set[int] = set()
+    for name in ('/proc/net/udp', '/proc/net/udp6'):
+        try:
+            with open(name) as table:
+                next(table, None)
+                for line in table:
+                    local = line.split()[1]
+                    ports.add(int(local.rsplit(':', 1)[1], 16))
+        except (OSError, ValueError, IndexError):
+            continue
+    return ports
+
+
+def participants_on_this_host(domain_id: int) -> bool:
+    """True when some DDS participant on this host holds a port of `domain_id` (any vendor)."""
+    low = RTPS_PORT_BASE + RTPS_DOMAIN_GAIN * domain_id
+    return any(low <= port < low + RTPS_DOMAIN_GAIN for port in udp_ports_in_use())
+
+
 def check_domain(wait_s: float) -> int:
     """``python -m ffr_ros.intruders check-domain``: exit 2 when a bench already runs on this domain.
 
-    Listens for `wait_s` (discovery on this host answers within a few hundred ms) on the domain of
+    First the ports: a participant on this host binds UDP ports of its domain's RTPS port block,
+    so with localhost discovery and no port of the block bound there is nobody to ask, and the
+    check ends at once (the usual case). Otherwise it listens for `wait_s` (discovery answered
+    within 1.5 s on the loaded two-core machine; 1 s missed a running bench once) on the domain of
     the environment (``ROS_DOMAIN_ID``) and looks for a writer of any plant topic. The run script
     calls it before it starts a node, so a second run never joins a running one.
     """
+    domain = int(os.environ.get('ROS_DOMAIN_ID', '0') or 0)
+    local_only = os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET') in ('LOCALHOST', 'OFF')
+    if local_only and not participants_on_this_host(domain):
+        return 0
     import rclpy
     from rclpy.node import Node
     from rclpy.signals import SignalHandlerOptions
@@ -159,11 +202,14 @@ def check_domain(wait_s: float) -> int:
         while time.monotonic() < end and not found:
             time.sleep(0.05)
             found = benches_on_domain(node)
+        names_end = time.monotonic() + 0.5  # a ROS writer's node name follows the writer
+        while found and not all(e.named for e in found) and time.monotonic() < names_end:
+            time.sleep(0.05)
+            found = benches_on_domain(node) or found
         node.destroy_node()
     finally:
         rclpy.try_shutdown()
     if found:
-        domain = os.environ.get('ROS_DOMAIN_ID', '0')
         names = '; '.join(f'{e.topic}: {e.describe()}' if e.gid else f'node {e.node} in the graph' for e in found[:4])
         print(f'run_scenario.sh: ROS_DOMAIN_ID = {domain} is not allowed: another bench runs on it ({names}); '
               'allowed: a domain without a running bench (ffr_plant_node.domain_id of the file)', file=sys.stderr)
@@ -175,7 +221,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='python -m ffr_ros.intruders')
     sub = parser.add_subparsers(dest='command', required=True)
     p_check = sub.add_parser('check-domain', help='exit 2 if a bench already runs on ROS_DOMAIN_ID')
-    p_check.add_argument('--wait', type=float, default=1.0, help='seconds of discovery (default 1.0)')
+    p_check.add_argument('--wait', type=float, default=3.0, help='seconds of discovery (default 3.0)')
     args = parser.parse_args(argv)
     return check_domain(args.wait)
 

@@ -114,8 +114,12 @@ def main() -> int:
         threading.Thread(target=flood, daemon=True).start()
     executor = SingleThreadedExecutor()
     executor.add_node(node)
+    matched = False
     while not stopped and rclpy.ok():
-        executor.spin_once(timeout_sec=0.05)
+        executor.spin_once(timeout_sec=0.01)
+        if not matched and pub.get_subscription_count() > 0:
+            matched = True  # for the intruder tests: when this writer first met a reader (wall clock, s)
+            print(f'matched at {time.time():.6f}', flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
     return 0
