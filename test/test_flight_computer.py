@@ -1,68 +1,169 @@
-"""An external flight computer closes the loop: run_scenario.sh --no-controller plus a process
-that imports nothing from this repository (test/ros_helpers/external_rate_damper.py: rclpy,
-sensor_msgs/Imu in, geometry_msgs/Vector3Stamped out).
+"""External flight computers close the loop: run_scenario.sh --no-controller plus a process that
+imports nothing from this repository (test/ros_helpers/external_rate_damper.py: rclpy,
+sensor_msgs/Imu in, geometry_msgs/Vector3Stamped out). Two runs side by side, on their own domains:
+
+- ``reliable_after``: a reliable flight computer started 5 s AFTER the bench (the plant waits at
+  its start-up handshake), 5 s simulated; from the same writer it also floods controller/torque
+  with 10 000 stale commands per second and sends, at every tick % 50 == 25, a command with a
+  non-normalised stamp (sec - 1, nanosec + 1e9: the tick's instant if read naively, torque 7 N m)
+  and an empty payload before its good one;
+- ``best_effort_before``: a best-effort flight computer (reader and writer, the sensor-data
+  profile of many flight stacks) started 5 s BEFORE the bench, 30 s simulated, its actuator
+  limit 10 N m (the scenario's controller_node.torque_limit_nm says the same), so that it
+  saturates at first.
 
 What must hold:
-- the plant takes every one of the 501 commands (5 s at 100 Hz) and applies exactly the
-  external law's torque -K omega of the same tick's IMU sample (to 1e-12 N m: the same float
-  arithmetic, done in the other process);
-- the loop really is closed: rate damping from 2 deg/s on every axis drains the hub's
-  kinetic + elastic energy. For a rigid body under -K omega the energy decays at least as
-  exp(-2 K t / J_max) = exp(-2 * 500 * 5 / 1521) = 0.04 after 5 s; the flexible panel stores a
-  little and the gyroscopic coupling moves energy between axes, so the test allows up to 0.2;
-- the summary marks the commands as coming from an external controller.
+- every tick is commanded (no tick lost at start, whichever started first) and the plant applies
+  exactly the external law's torque -K omega of the same tick's IMU sample (to 1e-12 N m: the
+  same float arithmetic, done in the other process): the flood, the bad stamps and the empty
+  payloads never displace the good command;
+- the refused samples are counted one by one (bad_stamp: one per tick % 50 == 25; the empty
+  payloads as malformed where the middleware delivers them) and the flood is counted (stale,
+  future or overflow), not applied;
+- the loop really is closed: rate damping from 2 deg/s drains the hub's kinetic + elastic energy
+  (rigid-body bound exp(-2 K t / J_max) = 0.04 after 5 s; the panel and the gyroscopic coupling
+  slow it, so up to 0.2 is allowed);
+- the summary says the controller was external, which reference it was judged on, and takes
+  saturation and peak torque from what the plant applied (the best-effort computer is at its
+  10 N m limit for the first ticks: saturation_fraction > 0, peak 10 N m).
 """
 from __future__ import annotations
 
 import json
 import sys
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
-from scenario_runs import run_scenario, write_scenario  # noqa: E402
+from scenario_runs import RunningScenario, run_scenario, write_scenario  # noqa: E402
 
 from ffr_bag.bag_io import open_bag_reader  # noqa: E402
 from ffr_ros.processes import ProcessGroup, domain_id_for, ros_environment  # noqa: E402
 
 EXTERNAL = Path(__file__).parent / 'ros_helpers' / 'external_rate_damper.py'
 GAIN = 500.0
-LIMIT = 50.0
-TICKS = 501
+START_OFFSET_S = 5.0
+CASES = {
+    # name: (duration s, ticks, flight computer limit N m, flight computer options, start after the bench)
+    'reliable_after': (5.0, 501, 50.0, ('--bad-samples', '--flood', '10000'), True),
+    'best_effort_before': (30.0, 3001, 10.0, ('--best-effort',), False),
+}
 
 
-def test_external_flight_computer_closes_the_loop(tmp_path):
-    domain = domain_id_for('flight_computer')
-    params = write_scenario(tmp_path / 'external.yaml', domain,
-                            plant={'duration_s': 5.0, 'initial_rates_deg_s': [2.0, 2.0, 2.0]})
-    with ProcessGroup(ros_environment(domain), tmp_path / 'fc_logs') as group:
-        group.start('flight_computer', [sys.executable, str(EXTERNAL), '--gain', str(GAIN), '--limit', str(LIMIT)])
-        done = run_scenario(params, tmp_path / 'run', '--no-controller')
-        assert done.returncode == 0, done.stdout + done.stderr + group.log('flight_computer')
+def _run_case(name: str, root: Path, results: dict) -> None:
+    duration, _, limit, options, after = CASES[name]
+    domain = domain_id_for(f'flight_computer_{name}')
+    params = write_scenario(root / f'{name}.yaml', domain,
+                            plant={'duration_s': duration, 'initial_rates_deg_s': [2.0, 2.0, 2.0]},
+                            controller={'torque_limit_nm': limit})
+    argv = [sys.executable, str(EXTERNAL), '--gain', str(GAIN), '--limit', str(limit), *options]
+    out = root / name
+    result: dict = {'out': out}
+    try:
+        with ProcessGroup(ros_environment(domain), root / f'{name}_fc_logs') as group:
+            if after:
+                with RunningScenario(params, out, '--no-controller') as run:
+                    time.sleep(START_OFFSET_S)
+                    group.start('flight_computer', argv)
+                    result['returncode'], result['stdout'] = run.wait(timeout=240)
+            else:
+                group.start('flight_computer', argv)
+                time.sleep(START_OFFSET_S)
+                done = run_scenario(params, out, '--no-controller', timeout=240)
+                result['returncode'], result['stdout'] = done.returncode, done.stdout + done.stderr
+            result['fc_log'] = group.log('flight_computer')
+    except Exception as error:  # noqa: BLE001 - reported by the tests that read this case
+        result['error'] = repr(error)
+    results[name] = result
 
-    report = json.loads((tmp_path / 'run' / 'plant_report.json').read_text())
+
+@pytest.fixture(scope='module')
+def runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp('flight_computer')
+    results: dict = {}
+    threads = [threading.Thread(target=_run_case, args=(name, root, results)) for name in CASES]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    return results
+
+
+def _checked(runs, name):
+    run = runs[name]
+    assert 'error' not in run, run.get('error')
+    assert run['returncode'] == 0, run['stdout'] + run.get('fc_log', '')
+    return run
+
+
+def _report(run) -> dict:
+    return json.loads((run['out'] / 'plant_report.json').read_text())
+
+
+@pytest.mark.parametrize('name', CASES)
+def test_every_tick_commanded_and_applied_exactly(runs, name):
+    run = _checked(runs, name)
+    _, ticks, limit, _, _ = CASES[name]
+    report = _report(run)
     assert report['outcome'] == 'completed'
-    assert report['ticks_commanded'] == TICKS
+    assert report['ticks_commanded'] == ticks
     assert report['faults'] == {}
+    assert report['controller'] == 'external' and report['intruders'] == []
+    writers = report['torque_writers']
+    assert len(writers) == 1 and writers[0]['node'] == '/external_rate_damper'
+    assert writers[0]['reliability'] == ('best_effort' if 'best_effort' in name else 'reliable')
 
     imu: dict[int, np.ndarray] = {}
     applied: dict[int, np.ndarray] = {}
-    with open_bag_reader(tmp_path / 'run' / 'bag') as reader:
-        assert reader.message_counts['/controller/torque'] == TICKS
+    with open_bag_reader(run['out'] / 'bag') as reader:
         assert reader.message_counts.get('/controller/status', 0) == 0
         for message in reader.messages(['/plant/imu', '/plant/applied_torque']):
             stamp = message.message.header.stamp.sec * 1_000_000_000 + message.message.header.stamp.nanosec
             target = imu if message.topic == '/plant/imu' else applied
             vec = message.message.angular_velocity if message.topic == '/plant/imu' else message.message.vector
             target[stamp] = np.array([vec.x, vec.y, vec.z])
-    assert sorted(imu) == sorted(applied)
+    assert len(imu) == ticks and sorted(imu) == sorted(applied)
     for stamp, omega in imu.items():
-        np.testing.assert_allclose(applied[stamp], np.clip(-GAIN * omega, -LIMIT, LIMIT), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(applied[stamp], np.clip(-GAIN * omega, -limit, limit), rtol=0, atol=1e-12)
 
-    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
-    assert summary['ros']['outcome'] == 'completed'
-    series = np.load(tmp_path / 'run' / 'timeseries.npz')
+
+def test_bad_samples_and_flood_refused_one_by_one(runs):
+    report = _report(_checked(runs, 'reliable_after'))
+    rejected = report['rejected_commands']
+    bad_ticks = len([k for k in range(CASES['reliable_after'][1]) if k % 50 == 25])
+    assert rejected.get('bad_stamp') == bad_ticks, rejected
+    # The empty payloads: Fast DDS 2.14 between processes drops a 0-byte sample before the plant's
+    # reader (it arrives, as 0 bytes, only within one process), so at most one per bad tick is
+    # counted as malformed; what matters is that the good command after it was applied (above).
+    assert rejected.get('malformed', 0) in (0, bad_ticks), rejected
+    # 10 000/s over a loop of about a second or more: thousands, each counted and none applied
+    flood = rejected.get('stale', 0) + rejected.get('future', 0) + rejected.get('overflow', 0)
+    assert flood >= 1000, rejected
+
+
+def test_external_loop_is_closed(runs):
+    run = _checked(runs, 'reliable_after')
+    series = np.load(run['out'] / 'timeseries.npz')
     assert set(series['mode'].tolist()) == {'external'}
     energy = series['energy_kinetic'] + series['energy_elastic']
     assert energy[-1] < 0.2 * energy[0]
+
+
+def test_summary_judges_what_was_applied(runs):
+    run = _checked(runs, 'best_effort_before')
+    summary = json.loads((run['out'] / 'summary.json').read_text())
+    assert summary['controller'] == 'external'
+    assert summary['judged_on']['reference_topic'] == '/guidance/reference'
+    assert summary['judged_on']['guidance_profile'] == 'synchronisation'
+    assert 'external controller' in summary['judged_on']['note']
+    series = np.load(run['out'] / 'timeseries.npz')
+    applied = series['torque_applied']
+    at_limit = np.mean(np.any(np.abs(applied) >= 10.0, axis=1))
+    assert 0.0 < at_limit < 1.0
+    assert summary['saturation_fraction'] == pytest.approx(at_limit, abs=0)
+    assert summary['peak_torque_nm'] == 10.0
+    assert summary['torque_applied_stats']['source'] == '/plant/applied_torque'

@@ -248,9 +248,11 @@ class PlantNode(Node):
                                else self.create_publisher(PlantState, topic['true_state_topic'], qos,
                                                           event_callbacks=quiet))
         self.torque_topic = topic['torque_topic']
-        # Bounded: a flood on controller/torque costs a callback per sample, never a growing queue
-        # (the oldest beyond the limit are dropped unread and counted as `overflow`).
+        # Only commands stamped inside the window of the tick being waited for are queued (see
+        # _on_torque); bounded all the same (the oldest beyond the limit are dropped, `overflow`).
         self.commands: deque[tuple[bytes, float]] = deque(maxlen=COMMAND_QUEUE_LIMIT)
+        # [earliest, latest] stamp (ns) a command may have to be of use now; None before tick 0
+        self.window: tuple[int, int] | None = None
         # Raw: the command's CDR bytes are unpacked by `wire` (see there why not a message object).
         self.torque_sub = self.create_subscription(
             Vector3Stamped, self.torque_topic, self._on_torque, torque_reader_qos(ros['qos_depth'], self.torque_reliability),
@@ -317,9 +319,36 @@ class PlantNode(Node):
             getattr(scratch, query, dict)()
 
     def _on_torque(self, data: bytes) -> None:
+        """Take one torque sample: refuse it at once unless its stamp is of use now.
+
+        The plant reads only what the tick needs: a sample that does not decode (empty,
+        truncated), whose stamp is not normalised, or that is stamped outside the window of the
+        tick being waited for (stale, future) is counted and dropped here, so a flood on
+        controller/torque costs one header decode per sample (a few us) and never pushes the
+        tick's own command out of the queue. Before tick 0 nothing is kept (the handshake
+        clears the queue).
+        """
+        received = time.monotonic()
+        if self.window is None:
+            return
+        try:
+            stamp_ns = wire.decode_vector3_stamped(data).stamp_ns
+        except wire.StampError:
+            self.report.rejected[BAD_STAMP] += 1
+            return
+        except wire.WireFormatError:
+            self.report.rejected[MALFORMED] += 1
+            return
+        earliest, latest = self.window
+        if stamp_ns < earliest:
+            self.report.rejected[STALE] += 1
+            return
+        if stamp_ns > latest:
+            self.report.rejected[FUTURE] += 1
+            return
         if len(self.commands) == COMMAND_QUEUE_LIMIT:
             self.report.rejected[OVERFLOW] += 1
-        self.commands.append((data, time.monotonic()))
+        self.commands.append((data, received))
 
     def _on_graph_event(self, _event: object) -> None:
         self.graph_changed = True
@@ -508,6 +537,7 @@ class PlantNode(Node):
             # Tick 0 also waits for the peers' own matches (see wait_for_peers).
             wait_s = max(wait_s, self.startup_timeout_s)
         deadline = time.monotonic() + wait_s
+        self.window = (t_ns, t_ns)
         while True:
             if self.intruder_found():
                 return INTRUDER_OUTCOME
@@ -636,6 +666,7 @@ class PlantNode(Node):
                 # Behind schedule (catching up after a stall) the spin still runs with a zero
                 # timeout: a command that arrived meanwhile is taken before the next tick is
                 # judged, instead of waiting in the executor and counting as a deadline miss.
+                self.window = (now_ns - self.max_command_age_ns, now_ns)
                 executor.spin_once(timeout_sec=max(remaining, 0.0))
                 if self.commands and self.intruder_found():
                     self.report.outcome = f'{INTRUDER_OUTCOME} ({self.intruder_stop}; at step {j})'
@@ -760,6 +791,10 @@ class PlantNode(Node):
         self.name_intruders(force=True)
 
     def write_report(self) -> dict[str, Any]:
+        # a writer's node name reaches the graph after the writer: name the torque writers now
+        names = {e.gid: e.node for e in intruders.writers(self, self.torque_topic)}
+        for writer in self.report.torque_writers:
+            writer['node'] = names.get(writer['gid'], writer['node'])
         data = self.report.as_dict()
         data['model'] = self.model_report
         if self.report_path:
