@@ -91,6 +91,11 @@ HANDSHAKE_SETTLE_S = 0.25
 #: Torque samples kept between two looks at the queue (the plant drains it after every spin, so
 #: only a flood fills it): beyond this the oldest are dropped unread and counted as `overflow`.
 COMMAND_QUEUE_LIMIT = 256
+#: Keep-last depth of the torque reader at least: one second of a 10 kHz flood on controller/torque.
+#: The plant drops a flood sample in its callback (a few us), but a process starved of CPU for a
+#: moment lets the reader's history fill, and keep-last then evicts the oldest sample, which may be
+#: the tick's own command (seen at 1000 with five benches on two cores).
+TORQUE_READER_MIN_DEPTH = 10000
 #: How long a foreign writer may stay without a node name before it is reported without one (s).
 NAME_WAIT_S = 1.0
 
@@ -255,7 +260,8 @@ class PlantNode(Node):
         self.window: tuple[int, int] | None = None
         # Raw: the command's CDR bytes are unpacked by `wire` (see there why not a message object).
         self.torque_sub = self.create_subscription(
-            Vector3Stamped, self.torque_topic, self._on_torque, torque_reader_qos(ros['qos_depth'], self.torque_reliability),
+            Vector3Stamped, self.torque_topic, self._on_torque,
+            torque_reader_qos(max(int(ros['qos_depth']), TORQUE_READER_MIN_DEPTH), self.torque_reliability),
             raw=True, event_callbacks=SubscriptionEventCallbacks(
                 matched=self._on_graph_event, incompatible_qos=self._on_torque_mismatch))
 
@@ -374,7 +380,7 @@ class PlantNode(Node):
 
     def _on_torque_mismatch(self, event: object) -> None:
         self.graph_changed = True
-        policy = getattr(getattr(event, 'last_policy_kind', None), 'name', '?')
+        policy = getattr(getattr(event, 'last_policy_kind', None), 'name', '?').removeprefix('RMW_QOS_POLICY_')
         self.get_logger().warning(
             f'a writer on {self.torque_topic} does not match the plant\'s {self.torque_reliability} reader '
             f'(incompatible QoS, last policy {policy}); writers: '

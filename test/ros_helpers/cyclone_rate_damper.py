@@ -90,6 +90,7 @@ def main() -> int:
     parser.add_argument('--gain', type=float, default=500.0, help='N m s/rad')
     parser.add_argument('--limit', type=float, default=50.0, help='N m')
     parser.add_argument('--best-effort', action='store_true')
+    parser.add_argument('--xcdr2', action='store_true', help='write XCDR2 (the plant refuses it)')
     args = parser.parse_args()
     stopped = []
     for signum in (signal.SIGINT, signal.SIGTERM):
@@ -99,9 +100,11 @@ def main() -> int:
                    else Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)))
     qos = Qos(reliability, Policy.History.KeepLast(1000), Policy.Durability.Volatile,
               Policy.DataRepresentation(use_cdrv0_representation=True))
+    writer_qos = Qos(reliability, Policy.History.KeepLast(1000), Policy.Durability.Volatile,
+                     Policy.DataRepresentation(use_xcdrv2_representation=True)) if args.xcdr2 else qos
     participant = DomainParticipant(args.domain)
     reader = DataReader(participant, Topic(participant, 'rt/plant/imu', Imu), qos=qos)
-    writer = DataWriter(participant, Topic(participant, 'rt/controller/torque', Vector3Stamped), qos=qos)
+    writer = DataWriter(participant, Topic(participant, 'rt/controller/torque', Vector3Stamped), qos=writer_qos)
     print('cyclone flight computer: waiting for plant/imu', flush=True)
     answered = 0
     while not stopped:

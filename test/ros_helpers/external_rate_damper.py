@@ -107,9 +107,8 @@ def main() -> int:
                     for _ in range(batch):
                         pub.publish(stale)
                 sent += batch
-                delay = start + sent / args.flood - time.monotonic()
-                if delay > 0:
-                    time.sleep(delay)
+                # never catch up after a stall: the flood must not starve this process's own answers
+                time.sleep(max(start + sent / args.flood - time.monotonic(), 0.0005))
 
         threading.Thread(target=flood, daemon=True).start()
     executor = SingleThreadedExecutor()
