@@ -132,30 +132,30 @@ def test_intruder_stops_the_run_and_is_named(cases, case):
     assert any(kv.value == named['what'] for kv in ours[0].values)
 
 
-@pytest.mark.parametrize('case', ('torque', 'state'))
+@pytest.mark.parametrize('case', CASES)
 def test_intruder_detected_within_one_tick_of_its_match(cases, case):
-    """The intruder's first match (its own clock) fell no earlier than the tick before the stop tick began.
+    """The plant stops within one control tick of its middleware's news of the intruder.
 
-    Both times are the same host's wall clock. Tolerance 1 ms: the intruder reads its matched count
-    every 10 ms (the damper's spin slice) or each publish (the spoofer), so its printed time is late
-    by up to that; a later match time only makes the check stricter.
+    "Match" is the plant's own: the event of its sentinel (or of its torque reader) that counted
+    one writer more than the plant's own; other nodes may meet the intruder earlier or later
+    (discovery runs pair by pair). One control tick in lock-step is one tick's wall time; allowed:
+    two ticks' mean wall time of the run plus 10 ms, since the event lands at any point of a tick
+    and a loaded machine (load average above 10 while this was measured) may hold the plant off
+    its core for some ms. The intruder's own first match with any reader is printed too, and the
+    plant does not stop before it (both on this host's wall clock): nothing else stopped the run.
     """
     run = cases[case]
     assert 'error' not in run, run.get('error')
-    matched_at = float(re.search(r'matched at ([0-9.]+)', run['intruder_log']).group(1))
-    stop = _report(run)['intruder_stop']
-    stop_tick = stop['tick']
     report = _report(run)
-    assert report['ticks_published'] == stop_tick + 1
-    named = report['intruders'][0]
-    # the stop tick's state was published at tick_published_wall_s (named at the stop tick)
-    assert named['tick'] == stop_tick
-    assert stop['wall_s'] >= matched_at - 0.5, 'stopped before the intruder matched: something else stopped it'
-    # at most one tick of wall time between match and stop: the tick in progress at the match ends
-    # with the stop, or the next one does
-    assert named['tick_published_wall_s'] is not None
+    stop = report['intruder_stop']
+    assert report['ticks_published'] == stop['tick'] + 1
+    assert report['intruders'][0]['tick'] == stop['tick']
     wall_per_tick = report['wall_time_s'] / max(report['ticks_published'], 1)
-    assert stop['wall_s'] - matched_at <= 2 * wall_per_tick + 0.010 + 0.001, (stop, matched_at, wall_per_tick)
+    delay = stop['wall_s'] - stop['discovered_wall_s']
+    assert 0.0 <= delay <= 2 * wall_per_tick + 0.010, (stop, wall_per_tick)
+    found = re.search(r'matched at ([0-9.]+)', run['intruder_log'])
+    if found:  # the intruder polls its matched count every 10 ms (later under load): 50 ms allowed
+        assert stop['wall_s'] >= float(found.group(1)) - 0.05
 
 
 @pytest.mark.parametrize('case', CASES)

@@ -263,7 +263,7 @@ class PlantNode(Node):
             Vector3Stamped, self.torque_topic, self._on_torque,
             torque_reader_qos(max(int(ros['qos_depth']), TORQUE_READER_MIN_DEPTH), self.torque_reliability),
             raw=True, event_callbacks=SubscriptionEventCallbacks(
-                matched=self._on_graph_event, incompatible_qos=self._on_torque_mismatch))
+                matched=self._on_torque_matched, incompatible_qos=self._on_torque_mismatch))
 
         # Intruder watch (ffr_ros.intruders): own identity, a sentinel on each own topic and /clock.
         identity = intruders.identity_topic()
@@ -359,6 +359,17 @@ class PlantNode(Node):
     def _on_graph_event(self, _event: object) -> None:
         self.graph_changed = True
 
+    def _on_torque_matched(self, event: Any) -> None:
+        self.graph_changed = True
+        allowed = self.allowed_torque_gids
+        if allowed is not None and int(event.current_count) > max(len(allowed), 1):
+            self._discovered()
+
+    def _discovered(self) -> None:
+        """The first moment the plant's middleware told of a foreign writer (wall clock, s)."""
+        if 'discovered_wall_s' not in self.report.intruder_stop:
+            self.report.intruder_stop['discovered_wall_s'] = time.time()
+
     def _sentinel_events(self, topic_name: str) -> SubscriptionEventCallbacks:
         """Events of the sentinel on `topic_name`: a writer beyond the plant's own is foreign.
 
@@ -370,6 +381,7 @@ class PlantNode(Node):
             self.graph_changed = True
             if sum(self.writers_seen[topic_name].values()) > self.own_writers[topic_name] and not self.suspected_topic:
                 self.suspected_topic = topic_name
+                self._discovered()
         return SubscriptionEventCallbacks(matched=lambda event: seen('matched', event),
                                           incompatible_qos=lambda event: seen('incompatible', event))
 
@@ -407,26 +419,32 @@ class PlantNode(Node):
         extra_writer = allowed is not None and self.torque_sub.get_publisher_count() > max(len(allowed), 1)
         if not (self.graph_changed or extra_writer):
             return False
+        if extra_writer:
+            self._discovered()
+        if self.intruder_policy == 'stop' and (extra_writer or self.suspected_topic):
+            # the middleware's count is evidence enough: stop first, name it from the graph after
+            if not self.intruder_stop:
+                self.intruder_stop = (f'a second writer matched on {self.torque_sub.topic_name}' if extra_writer else
+                                      f'a foreign writer on {self.suspected_topic}') + ' (not yet named by the graph)'
+            self._record_stop()
+            return True
         self.graph_changed = False
         self.name_intruders()
-        seen = self.report.intruders or self.pending_intruders
-        if not seen and self.intruder_policy == 'stop':
-            if extra_writer:
-                self.intruder_stop = f'a second writer matched on {self.torque_sub.topic_name} (not yet in the graph)'
-            elif self.suspected_topic:
-                self.intruder_stop = f'a foreign writer on {self.suspected_topic} (not yet in the graph)'
-        if self.intruder_policy == 'stop' and (seen or self.intruder_stop):
-            if not self.intruder_stop:
-                self.intruder_stop = (self.report.intruders[0]['what'] if self.report.intruders else
-                                      intruders.describe_intruder(next(iter(self.pending_intruders.values()))[0]))
-            if not self.report.intruder_stop:
-                self.report.intruder_stop = {'tick': self.report.ticks_published - 1, 'wall_s': time.time(),
-                                             'why': self.intruder_stop}
+        if self.intruder_policy == 'stop' and (self.report.intruders or self.pending_intruders):
+            self.intruder_stop = (self.report.intruders[0]['what'] if self.report.intruders else
+                                  intruders.describe_intruder(next(iter(self.pending_intruders.values()))[0]))
+            self._discovered()
+            self._record_stop()
             return True
         if extra_writer and self.intruder_policy == 'warn':
             # warned once: the writers matched now are the new normal
             self.allowed_torque_gids = frozenset(e.gid for e in intruders.writers(self, self.torque_topic))
         return False
+
+    def _record_stop(self) -> None:
+        if 'wall_s' not in self.report.intruder_stop:
+            self.report.intruder_stop.update({'tick': self.report.ticks_published - 1, 'wall_s': time.time(),
+                                              'why': self.intruder_stop})
 
     def name_intruders(self, force: bool = False) -> None:
         """Add every foreign writer the graph lists now to the report (once each), and log it.

@@ -228,3 +228,40 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == '__main__':
     sys.exit(main())
+
+
+def guard_single_writer_inputs(node: Node) -> Node:
+    """Make every subscription of a responder node (guidance, controller) refuse a second writer.
+
+    The plant learns of a foreign writer on plant/state or guidance/reference only when its own
+    participant discovers it, which on a loaded machine can be a few hundred ms after the
+    controller's did (discovery runs pair by pair), and a spoofed state used by the controller
+    meanwhile changes the torques. So each responder guards its own inputs: a sample is taken
+    only while its subscription has at most one matched writer (a writer's samples reach a reader
+    only after the reader has matched it, so the count is up when the first foreign sample
+    arrives: a check of about 1 us per sample). On the first sample seen with two or more
+    writers the node stops answering for good and logs the writers; the plant, which waits for
+    the torque of its tick, then stops on its own detection (intruder) or its fault policy.
+    Returns the node, with each subscription's callback wrapped.
+    """
+    refused: list[str] = []
+    logger = node.get_logger()
+    for subscription in list(node.subscriptions):
+        topic = subscription.topic_name
+        if topic.startswith(('/parameter_events', '/rosout')):
+            continue
+        original = subscription.callback
+
+        def guarded(data, _original=original, _subscription=subscription, _topic=topic):
+            if refused:
+                return
+            if _subscription.get_publisher_count() > 1:
+                refused.append(_topic)
+                logger.error(f'{_topic} has {_subscription.get_publisher_count()} writers, one expected: '
+                             + '; '.join(e.describe() for e in writers(node, _topic))
+                             + '; this node answers no more samples')
+                return
+            _original(data)
+
+        subscription.callback = guarded
+    return node

@@ -8,6 +8,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
 from ffr.scenario.factory import ParameterError
+from ffr_ros.intruders import guard_single_writer_inputs
 from ffr_ros.node_parameters import NodeParameterError
 from ffr_ros.node_process import SPIN_SLICE_S, StopFlag, run_node_process
 from ffr_ros.qos import ACK_TIMEOUT_S, wait_for_acks
@@ -28,4 +29,8 @@ def serve_until_signal(make_node: Callable[[], Node], node_name: str, args: list
         node.get_logger().info(f'stopping on {stop.signal_name}: {summary(node)}')
         return 0
 
-    return run_node_process(make_node, node_name, args, (ParameterError, NodeParameterError), serve)
+    def guarded_node() -> Node:
+        # a second writer on an input is refused before any of its samples is used (ffr_ros.intruders)
+        return guard_single_writer_inputs(make_node())
+
+    return run_node_process(guarded_node, node_name, args, (ParameterError, NodeParameterError), serve)
