@@ -738,10 +738,13 @@ class PlantNode(Node):
         while stop.signal_name is None:
             if self.intruder_found():
                 return False
-            subscribers = self.state_pub.get_subscription_count() + self.imu_pub.get_subscription_count()
+            external = self.external_imu_readers()
+            # wait_for_subscribers counts the bench's own readers: a flight computer's reader
+            # matched first must not stand in for the guidance's (seen across two hosts)
+            subscribers = (self.state_pub.get_subscription_count() + self.imu_pub.get_subscription_count()
+                           - self.foreign_readers())
             publishers = self.torque_sub.get_publisher_count()
             recorder_ready = not self.wait_for_file or Path(self.wait_for_file).is_file()
-            external = self.external_imu_readers()
             if (subscribers >= self.wait_for_subscribers and publishers >= self.wait_for_torque_publishers
                     and recorder_ready and (not self.external_controller or external >= 1)):
                 settle_end = time.monotonic() + HANDSHAKE_SETTLE_S
@@ -764,6 +767,11 @@ class PlantNode(Node):
                 return False
             executor.spin_once(timeout_sec=0.05)
         return False
+
+    def foreign_readers(self) -> int:
+        """Readers of plant/state and plant/imu in the graph that are not bench nodes (start-up only)."""
+        return sum(1 for pub in (self.state_pub, self.imu_pub)
+                   for info in self.get_subscriptions_info_by_topic(pub.topic_name) if info.node_name not in BENCH_NODES)
 
     def external_imu_readers(self) -> int:
         """Matched plant/imu readers that are not bench nodes (0 unless ``external_controller``).
