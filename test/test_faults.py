@@ -37,7 +37,9 @@ FAULT_CASES = {
     'recorder killed (SIGKILL)': ('test_recorder_killed', 5, 'record_lost'),
     'recorder stopped 5 s (SIGSTOP)': ('test_recorder_stopped', 0, 'completed'),
     'messages missing from the bag': ('test_incomplete_record_is_named_per_topic', 5, 'incomplete_record'),
-    'random bytes and a negative stamp on controller/torque': ('test_garbage_on_the_torque_topic', 0, 'completed'),
+    'random bytes and a negative stamp on controller/torque (intruder_policy warn)': ('test_garbage_on_the_torque_topic', 0, 'completed'),
+    'a second writer on controller/torque, a plant/state spoofer, a second plant': ('test_intruder_stops_the_run_and_is_named', 8, 'intruder'),
+    'a bench already running on the domain': ('test_second_run_on_a_busy_domain_is_refused', 2, ''),
     'disk fills during the run': ('test_disk_full_mid_run', 7, 'disk_full'),
     'too little free space at start': ('test_too_little_space_at_start', 7, ''),
     'run_scenario.sh killed (SIGKILL)': ('test_killed_script_leaves_no_node_and_a_readable_bag', -9, ''),
@@ -231,7 +233,10 @@ GARBAGE = textwrap.dedent('''
 def garbage_run(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('garbage')
     domain = domain_id_for('garbage-torque')
-    params = write_scenario(tmp / 'g.yaml', domain, plant={'duration_s': 20.0, 'fault_policy': 'hold_last'})
+    # a foreign writer on controller/torque is an intruder: `warn` lets the run go on so that what
+    # the recorder and the plant make of its samples is seen (under `stop` the run ends at its match)
+    params = write_scenario(tmp / 'g.yaml', domain, plant={'duration_s': 20.0, 'fault_policy': 'hold_last',
+                                                           'intruder_policy': 'warn'})
     script = tmp / 'garbage.py'
     script.write_text(GARBAGE)
     out = tmp / 'run'
@@ -448,7 +453,7 @@ def test_exit_code_table_matches_the_script():
     doc = FAULTS_DOC.read_text()
     codes = dict(re.findall(r'^\| (\d+(?:/\d+)*) \| (.+?) \|$', doc.split('## Exit codes')[1], re.M))
     assert set(header) == set(codes)
-    assert {'0', '2', '3', '4', '5', '6', '7', '129/130/143'} == set(codes)
+    assert {'0', '2', '3', '4', '5', '6', '7', '8', '129/130/143'} == set(codes)
 
 
 # -- a flood on controller/torque, recorder side ------------------------------------------------------

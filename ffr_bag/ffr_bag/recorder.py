@@ -62,6 +62,7 @@ from rosbags.typesys.base import Nodetype
 from ffr.bagfile.mcap_bag import BagWriter
 from ffr_bag.bag_io import MessageTypeError, bench_typestore, ensure_msgtype
 from ffr_ros.node_process import StopFlag, run_node_process
+from ffr_ros.qos import recorder_reader_qos
 
 if TYPE_CHECKING:
     from rclpy.qos import QoSProfile as _QoS
@@ -340,7 +341,7 @@ class RecorderNode(Node):
                                     '(the recorder fell behind)', throttle_duration_sec=1.0)
 
         recording.subscription = self.create_subscription(
-            msg_class, recording.topic, on_message, self._qos, raw=True,
+            msg_class, recording.topic, on_message, recorder_reader_qos(recording.topic, self._qos), raw=True,
             event_callbacks=SubscriptionEventCallbacks(message_lost=on_lost))
         self.get_logger().info(f'subscribed to {recording.topic} [{recording.msgtype}]')
 
