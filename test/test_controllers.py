@@ -182,9 +182,10 @@ class _ConstantLaw:
 
 
 def test_mode_switch_hysteresis_sequence():
-    """rate -> full_state below 1 deg/s; stays full_state up to 3 deg/s; back to rate above 3."""
+    """With the return path: rate -> full_state below 1 deg/s; stays full_state up to 3 deg/s; back
+    to rate above 3."""
     rate, full = _ConstantLaw([1.0, 0.0, 0.0]), _ConstantLaw([0.0, 2.0, 0.0])
-    switch = ModeSwitchController(rate, full, np.deg2rad(1.0), np.deg2rad(3.0))
+    switch = ModeSwitchController(rate, full, np.deg2rad(1.0), np.deg2rad(3.0), one_way=False)
     sequence = [  # (per-axis max rate error in deg/s, expected mode)
         (5.0, "rate"), (1.2, "rate"), (0.9, "full_state"), (2.5, "full_state"),
         (2.99, "full_state"), (3.1, "rate"), (2.0, "rate"), (0.5, "full_state"),
@@ -196,6 +197,19 @@ def test_mode_switch_hysteresis_sequence():
         np.testing.assert_array_equal(torque, full.torque if expected == "full_state" else rate.torque)
     assert [m for _, m in switch.switch_log] == ["full_state", "rate", "full_state"]
     assert [t for t, _ in switch.switch_log] == [2.0, 5.0, 7.0]
+
+
+def test_mode_switch_is_one_way_by_default():
+    """The paper's switch (the default): the sequence of the hysteresis test switches once, at the
+    first error below 1 deg/s, and never returns, not even at 10 deg/s; no return threshold needed."""
+    rate, full = _ConstantLaw([1.0, 0.0, 0.0]), _ConstantLaw([0.0, 2.0, 0.0])
+    switch = ModeSwitchController(rate, full, np.deg2rad(1.0))
+    for k, err_deg in enumerate((5.0, 1.2, 0.9, 2.5, 3.1, 10.0, 0.5)):
+        switch.compute(_state(omega=np.deg2rad([0.1, -err_deg, 0.2])), _ref(), float(k))
+        assert switch.mode == ("rate" if k < 2 else "full_state"), (k, err_deg)
+    assert switch.switch_log == [(2.0, "full_state")]
+    with pytest.raises(ControlLawError, match="return_threshold"):
+        ModeSwitchController(rate, full, np.deg2rad(1.0), one_way=False)
 
 
 def test_mode_switch_metric_norm_versus_max_abs():
@@ -225,7 +239,7 @@ def test_mode_switch_full_state_from_start_and_applied_torque_forwarding():
 def test_mode_switch_thresholds_validated():
     """return_threshold must exceed switch_threshold (hysteresis), both positive."""
     with pytest.raises(ControlLawError, match="return_threshold"):
-        ModeSwitchController(_ConstantLaw([0, 0, 0]), _ConstantLaw([0, 0, 0]), 0.02, 0.01)
+        ModeSwitchController(_ConstantLaw([0, 0, 0]), _ConstantLaw([0, 0, 0]), 0.02, 0.01, one_way=False)
     with pytest.raises(ControlLawError, match="switch_threshold"):
         ModeSwitchController(_ConstantLaw([0, 0, 0]), _ConstantLaw([0, 0, 0]), 0.0, 0.01)
 
@@ -389,7 +403,7 @@ def test_factory_overrides_reach_the_objects():
     ("controller_node", {"torque_limit_nm": -1.0}, "controller_node.torque_limit_nm = -1.0"),
     ("controller_node", {"pd_kp": [1.0, 2.0]}, "controller_node.pd_kp = [1.0, 2.0]"),
     ("controller_node", {"damping_ratio": 0.0}, "controller_node.damping_ratio = 0.0"),
-    ("controller_node", {"switch_threshold_deg_s": 5.0}, "controller_node.return_threshold_deg_s"),
+    ("controller_node", {"switch_threshold_deg_s": 5.0, "mode_switch": "with_return"}, "controller_node.return_threshold_deg_s"),
     ("controller_node", {"control_rate_hz": 300.0}, "controller_node.control_rate_hz = 300.0"),
     ("ffr_plant_node", {"sensor_delay_ticks": 1.5}, "ffr_plant_node.sensor_delay_ticks = 1.5"),
     ("ffr_plant_node", {"sensor_rate_bias_deg_s": [0.1, 0.2]}, "ffr_plant_node.sensor_rate_bias_deg_s = [0.1, 0.2]"),

@@ -126,6 +126,9 @@ def test_gain_record_holds_the_gains_after_overrides_and_only_the_laws_used():
     assert {k for k in gains if k.endswith(("_kp", "_kd", "_kr"))} == {"rate_kr"}
     _, gains = controller_design(dict(DESIGN, law="ndi"), model_inertia=J_ANY)
     assert {k for k in gains if k.endswith(("_kp", "_kd", "_kr"))} == {"rate_kr", "ndi_kp", "ndi_kd"}
+    # the one-way switch (the default) has no return threshold to record; the switch with return has
+    assert gains["switch_threshold_deg_s"] == [0.5] and "return_threshold_deg_s" not in gains
+    _, gains = controller_design(dict(DESIGN, law="ndi", mode_switch="with_return"), model_inertia=J_ANY)
     assert gains["switch_threshold_deg_s"] == [0.5] and gains["return_threshold_deg_s"] == [1.0]
 
 
@@ -158,6 +161,8 @@ def test_model_preset_refuses_each_missing_design_key_by_name(missing, strategy)
     """Each key gain_preset model needs is refused by name when absent (the thresholds only with the
     strategy that switches)."""
     params = {k: v for k, v in DESIGN.items() if k != missing}
+    if missing == "return_threshold_deg_s":
+        params["mode_switch"] = "with_return"  # the one-way switch (default) never returns: needs none
     with pytest.raises(ParameterError) as info:
         controller_design(dict(params, strategy=strategy), model_inertia=J_ANY)
     assert f"controller_node.{missing} is required with gain_preset 'model'" in str(info.value)
@@ -183,12 +188,12 @@ AXIS = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
 SLEW_TARGET = quat_from_rotation_vector(np.deg2rad(30.0) * AXIS)
 
 
-def _slew_run(feedforward: str):
+def _slew_run(feedforward: str, form: str = "pseudo_angles"):
     system = build_control_system({
         "guidance_node": {"profile": "slew", "slew_target_q": SLEW_TARGET.tolist(), "slew_rate_limit_deg_s": 1.0,
                           "slew_accel_limit_deg_s2": 0.2},
         "controller_node": dict(DESIGN, law="pd", strategy="full_state", damping_ratio=0.9, pd_feedforward=feedforward,
-                                torque_limit_nm=20.0),
+                                torque_limit_nm=20.0, attitude_error=form),
     }, model_inertia=J_ANY)
     assert system.guidance.duration_s == pytest.approx(35.0, rel=1e-12)  # 5 s + 25 s + 5 s
     ts = run_closed_loop(RigidPlant(J_ANY), system.guidance, system.controller, system.saturation, system.sensor,
@@ -219,6 +224,15 @@ def test_pd_slew_without_feedforward_converges_the_pseudo_angles_not_quite_the_a
     ts, miss = _slew_run("none")
     assert np.rad2deg(np.abs(ts.theta[-1] - ts.theta_ref[-1]).max()) < 1e-5
     assert 1e-3 < miss < 0.05
+
+
+def test_pd_slew_without_feedforward_on_the_quaternion_error_reaches_the_target_attitude():
+    """The same slew, Eq. 27 alone, on the true attitude error (attitude_error: quaternion): the lag
+    is the same, but the law's error is the attitude itself, so what it drives to zero is the miss:
+    below 1e-5 deg at 120 s (measured 1.6e-6, still decaying at exp(-zeta omega_n t); the
+    pseudo-angle law's 0.026 deg above stays). With the feed-forward the miss is 1.8e-11 deg."""
+    _, miss = _slew_run("none", "quaternion")
+    assert miss < 1e-5
 
 
 def test_pd_detumbling_from_2_deg_s_at_20_nm_stops_the_rates():

@@ -22,6 +22,7 @@ import numpy as np
 
 from ffr.loop.batch import RunResult, scenario_keys, switch_time, write_outputs
 from ffr.loop.closed_loop import summarise
+from ffr.loop.criteria import mark_stopped
 from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 from ffr.errors import ParameterError, ScenarioError
 from ffr.models.satellites import inertia_warnings
@@ -262,6 +263,7 @@ def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, 
         summary['settle_time_s'] = float('nan')
         summary['note'] = f'stopped at t = {float(series.t[-1]):g} s ({failure}): plant outcome {outcome}'
         summary['stop_time_s'] = float(series.t[-1])
+        mark_stopped(summary, summary['note'])  # every criteria part too (ffr.loop.criteria)
     summary['stopped_early'] = bool(failure)
     summary['failure'] = failure
     summary['switch_time_s'] = switch_time(series)

@@ -365,16 +365,32 @@ class ReorientationGuidance:
         )
 
 
-class DetumblingReorientationGuidance(ReorientationGuidance):
-    """Rates to zero, then the commanded pseudo angles: the reorientation reference, labelled.
+#: Where the commanded rotation of a detumbling_reorientation starts: where braking ended, or the
+#: absolute command from t = 0 (the angles integrated while braking unwound).
+REORIENTATION_ORIGINS = ("braked", "initial")
 
-    The reference itself is the constant command (zero rates, commanded angles); the phase reads
-    ``detumbling`` until the measured rates first fall below ``phase_rate_threshold`` (per-axis
-    maximum, rad/s), then ``reorientation``. Braking first is the controller's job (rate mode of
-    the mode switch, or a full-state law from the start).
+
+class DetumblingReorientationGuidance(ReorientationGuidance):
+    """Rates to zero, then the commanded rotation.
+
+    The phase reads ``detumbling`` until the measured rates first fall below
+    ``phase_rate_threshold`` (per-axis maximum, rad/s), then ``reorientation``. Braking first is the
+    controller's job (rate mode of the mode switch, or a full-state law from the start). The
+    reference rates and acceleration are zero throughout.
+
+    ``origin="braked"`` (the default): until the rates are small, the angle and attitude reference
+    follow the measured ones (any angle error is zero, so a full-state law only brakes); at that
+    first slow observation the hub's pseudo angles theta_L and attitude q_L are latched and the
+    command is the rotation delta = theta_cmd - theta0 from there: theta_R = theta_L + delta,
+    q_R = q_L ⊗ exp(delta). With theta_cmd = theta0 the hub holds where it stopped. After minutes of
+    tumbling the pseudo angles have grown by radians; they are not unwound.
+
+    ``origin="initial"``: the paper's reading, the constant command theta_R = theta_cmd and
+    q_R = q0 ⊗ exp(theta_cmd - theta0) from the start; a full-state law then turns the hub back
+    through every angle it integrated while braking (docs/control.md: the cycling it causes).
     """
 
-    state_independent = False  # the phase switches on the observed rates
+    state_independent = False  # the phase (and, from the braked attitude, the command) follow the observed state
 
     def __init__(
         self,
@@ -382,21 +398,50 @@ class DetumblingReorientationGuidance(ReorientationGuidance):
         q0_BN: np.ndarray | None = None,
         theta0: np.ndarray | None = None,
         phase_rate_threshold: float = np.deg2rad(0.5),
+        origin: str = "braked",
     ) -> None:
         super().__init__(commanded_theta, q0_BN, theta0)
         if not (np.isfinite(phase_rate_threshold) and phase_rate_threshold > 0.0):
             raise GuidanceError(f"phase_rate_threshold must be a positive rate in rad/s; got {phase_rate_threshold!r}")
+        if origin not in REORIENTATION_ORIGINS:
+            raise GuidanceError(f"origin must be one of {', '.join(REORIENTATION_ORIGINS)}; got {origin!r}")
         self.phase_rate_threshold = float(phase_rate_threshold)
-        self._detumbled = False
+        self.origin = origin
+        self.rotation = self.commanded_theta - _vector3(theta0, "theta0")
+        self.reset()
 
     def reset(self) -> None:
-        """Back to the detumbling phase."""
+        """Back to the detumbling phase; the latched attitude forgotten."""
         self._detumbled = False
+        self._last_theta = self.commanded_theta - self.rotation  # theta0 until a state is observed
+        self._last_q = quat_multiply(self.q_RN, quat_from_rotation_vector(-self.rotation))  # q0
+        self._theta_R = self.commanded_theta.copy()
+        self._q_R = self.q_RN.copy()
+        self.latch_time: float | None = None
 
     def observe(self, state: HubState) -> None:
-        """Switch the phase label once the measured rates are small."""
-        if not self._detumbled and _max_abs(state.omega_BN_B) < self.phase_rate_threshold:
+        """Follow the measured state until it is slow; then switch the phase (and latch the start)."""
+        if self._detumbled:
+            return
+        self._last_theta = np.array(state.theta_pseudo, dtype=float)
+        self._last_q = np.array(state.q_BN, dtype=float)
+        if _max_abs(state.omega_BN_B) < self.phase_rate_threshold:
             self._detumbled = True
+            self.latch_time = float(state.t)
+            if self.origin == "braked":
+                self._theta_R = self._last_theta + self.rotation
+                self._q_R = quat_multiply(quat_normalise(self._last_q), quat_from_rotation_vector(self.rotation))
 
     def _phase(self) -> str:
         return "reorientation" if self._detumbled else "detumbling"
+
+    def reference(self, t: float) -> Reference:
+        """Zero rates; the angle reference as the class doc says for ``origin``."""
+        if self.origin == "braked" and not self._detumbled:
+            theta, q = self._last_theta.copy(), self._last_q.copy()
+        elif self.origin == "braked":
+            theta, q = self._theta_R.copy(), self._q_R.copy()
+        else:
+            theta, q = self.commanded_theta.copy(), self.q_RN.copy()
+        return Reference(t=float(t), omega_RN_R=np.zeros(3), theta_R=theta, q_RN=q,
+                         omega_dot_RN_R=np.zeros(3), phase=self._phase())

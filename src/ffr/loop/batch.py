@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from ffr.loop.closed_loop import run_closed_loop, summarise
+from ffr.loop.criteria import SettlingCriterion, mark_stopped, parts_text, unjudged
 from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 from ffr.gnc.guidance import Guidance, Reference
 from ffr.plant.interface import HubState, Plant
@@ -43,8 +44,8 @@ from ffr.engine.simulation import IntegrationError
 from ffr.errors import RunDivergedError
 
 SUMMARY_KEYS = (
-    "settled", "settle_time_s", "final_rate_error_deg_s", "final_angle_error_deg", "peak_torque_nm",
-    "saturation_fraction", "peak_tip_deflection_m", "energy_drift_rel", "sim_time_s", "wall_time_s",
+    "settled", "settle_time_s", "criteria", "final_rate_error_deg_s", "final_angle_error_deg",
+    "final_attitude_error_deg", "peak_attitude_error_deg_last_hold", "peak_torque_nm", "saturation_fraction", "peak_tip_deflection_m", "energy_drift_rel", "sim_time_s", "wall_time_s",
 )
 
 
@@ -250,12 +251,10 @@ def execute(scenario: Scenario, plant: Plant | None = None) -> RunResult:
     wall = time.perf_counter() - start
     if failure:
         series = _series_from_log(log, control.control_dt, wall)
-    summary = summarise(series, config.criterion) if len(series.t) else _empty_summary(wall)
+    summary = summarise(series, config.criterion) if len(series.t) else _empty_summary(wall, config.criterion)
     if failure:
-        summary["settled"] = False
-        summary["settle_time_s"] = float("nan")
         t_stop = guarded.stop_time if math.isfinite(guarded.stop_time) else (float(series.t[-1]) if len(series.t) else 0.0)
-        summary["note"] = f"stopped at t = {t_stop:g} s ({failure_kind}): {failure}"
+        mark_stopped(summary, f"stopped at t = {t_stop:g} s ({failure_kind}): {failure}")
         summary["stop_time_s"] = t_stop
         summary["sim_time_s"] = t_stop - (float(series.t[0]) if len(series.t) else 0.0)
     summary["stopped_early"] = bool(failure)
@@ -273,9 +272,11 @@ def execute(scenario: Scenario, plant: Plant | None = None) -> RunResult:
     return RunResult(series=series, summary=summary)
 
 
-def _empty_summary(wall: float) -> dict[str, Any]:
+def _empty_summary(wall: float, criterion: SettlingCriterion) -> dict[str, Any]:
     nan = float("nan")
-    return {"settled": False, "settle_time_s": nan, "final_rate_error_deg_s": nan, "final_angle_error_deg": nan,
+    return {"settled": False, "settle_time_s": nan, "criteria": unjudged(criterion, "no tick was recorded"),
+            "final_rate_error_deg_s": nan, "final_angle_error_deg": nan,
+            "final_attitude_error_deg": nan, "peak_attitude_error_deg_last_hold": nan,
             "peak_torque_nm": nan, "saturation_fraction": nan, "peak_tip_deflection_m": nan,
             "energy_drift_rel": nan, "sim_time_s": 0.0, "wall_time_s": wall, "note": ""}
 
@@ -348,7 +349,10 @@ def run_from_params(path: str | Path, out_dir: str | Path) -> RunResult:
         print(f"{path.stem}: warning: {warning}", file=sys.stderr)
     state = "settled" if summary["settled"] else "not settled"
     when = f" at {summary['settle_time_s']:.1f} s" if summary["settled"] else f" ({summary['note']})"
-    print(f"{path.stem}: {state}{when}; peak torque {summary['peak_torque_nm']:.1f} N m, "
+    parts = parts_text(summary)
+    print(f"{path.stem}: {state}{when}{f' [{parts}]' if parts else ''}; "
+          f"attitude error {summary.get('final_attitude_error_deg', float('nan')):.3g} deg; "
+          f"peak torque {summary['peak_torque_nm']:.1f} N m, "
           f"peak tip deflection {summary['peak_tip_deflection_m']:.4f} m, "
           f"{summary['sim_time_s']:g} s simulated in {summary['wall_time_s']:.1f} s; outputs in {out_dir}")
     return result

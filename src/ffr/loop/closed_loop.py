@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -13,6 +12,7 @@ from ffr.plant.interface import HubState, Plant
 from ffr.gnc.saturation import Saturation
 from ffr.plant.sensors import SensorModel
 from ffr.errors import ClosedLoopError
+from ffr.loop.criteria import SettlingCriterion, attitude_error_deg, judge, verdict
 from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 
 
@@ -26,27 +26,6 @@ class AttitudeController(Protocol):
     def reset(self) -> None: ...
 
     def record_applied(self, torque_applied_B: np.ndarray) -> None: ...
-
-
-@dataclass
-class SettlingCriterion:
-    """When a run counts as settled.
-
-    Every axis must have |omega - omega_R| < ``rate_tol_deg_s`` and |theta - theta_R| <
-    ``angle_tol_deg`` (axes without an angle reference are not judged on angle) at every
-    recorded tick of a final interval that reaches the end of the run and lasts at least
-    ``hold_s``.
-    """
-
-    rate_tol_deg_s: float = 0.01
-    angle_tol_deg: float = 0.1
-    hold_s: float = 60.0
-
-    def __post_init__(self) -> None:
-        for name in ("rate_tol_deg_s", "angle_tol_deg", "hold_s"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0.0):
-                raise ClosedLoopError(f"{name} must be a finite positive number; got {value!r}")
 
 
 def _tick_count(t_end: float, control_dt: float) -> int:
@@ -110,47 +89,35 @@ def run_closed_loop(
 
 
 def settled_mask(ts: TimeSeries, criterion: SettlingCriterion) -> np.ndarray:
-    """(N,) bool: the tick meets the rate and angle tolerances on every axis."""
-    rate_ok = np.all(np.abs(ts.omega - ts.omega_ref) < np.deg2rad(criterion.rate_tol_deg_s), axis=1)
-    angle_error = np.abs(ts.theta - ts.theta_ref)
-    # Axes without an angle reference (NaN) are judged on rate only.
-    angle_ok = np.all(np.where(np.isnan(angle_error), True, angle_error < np.deg2rad(criterion.angle_tol_deg)), axis=1)
-    return rate_ok & angle_ok
+    """(N,) bool: every part the criterion asks for holds at the tick (``ffr.loop.criteria.judge``)."""
+    return judge(ts, criterion)[1]
 
 
 def summarise(ts: TimeSeries, criterion: SettlingCriterion | None = None) -> dict:
-    """Scalar summary of a run (see ``SettlingCriterion`` for when it is settled).
+    """Scalar summary of a run, judged by ``criterion`` (``ffr.loop.criteria``).
 
-    Keys: settled (bool), settle_time_s (start of the final interval meeting the tolerances,
-    NaN when not settled), final_rate_error_deg_s and final_angle_error_deg (largest axis at
-    the last tick; angle NaN without an angle reference), peak_torque_nm (largest applied axis
-    torque), saturation_fraction (ticks with any axis clipped / all ticks), peak_tip_deflection_m
-    (largest tip deflection norm of any panel; 0 for a rigid plant), energy_drift_rel (largest
+    Keys: criteria (per part: pseudo_angles, attitude, appendages; see ``ffr.loop.criteria``),
+    settled (bool: every asked part met), settle_time_s (start of the final interval in which every
+    asked part holds; NaN when not settled), note (why a run did not settle, naming each part, or
+    ""), final_rate_error_deg_s and final_angle_error_deg (the paper's pseudo-angle errors, largest
+    axis at the last tick; angle NaN without an angle reference), final_attitude_error_deg (the
+    rotation angle of q_R^-1 q at the last tick), peak_attitude_error_deg_last_hold (its largest
+    value over the last hold_s of the run), peak_torque_nm (largest applied axis torque),
+    saturation_fraction (ticks with any axis clipped / all ticks), peak_tip_deflection_m (largest
+    tip deflection norm of any panel; 0 for a rigid plant), energy_drift_rel (largest
     |total - total(0)| over the largest of the kinetic, elastic and external-work magnitudes),
-    sim_time_s, wall_time_s, and note (why a run did not settle, or "").
+    sim_time_s, wall_time_s.
     """
     criterion = criterion or SettlingCriterion()
-    ok = settled_mask(ts, criterion)
+    criteria, together = judge(ts, criterion)
+    settled, settle_time, note = verdict(criteria, together, ts.t, criterion.hold_s)
     sim_time = float(ts.t[-1] - ts.t[0])
-    note = ""
-    settle_time = float("nan")
-    if ok[-1]:
-        failing = np.flatnonzero(~ok)
-        start = ts.t[failing[-1] + 1] if failing.size else ts.t[0]
-        held = float(ts.t[-1] - start)
-        if held >= criterion.hold_s:
-            settle_time = float(start)
-        elif sim_time < criterion.hold_s:
-            note = f"run of {sim_time:g} s is shorter than the required hold of {criterion.hold_s:g} s"
-        else:
-            note = f"within tolerance only for the last {held:g} s (< {criterion.hold_s:g} s)"
-    else:
-        note = "outside tolerance at the end of the run"
-    settled = bool(np.isfinite(settle_time))
 
     rate_err = np.rad2deg(np.abs(ts.omega[-1] - ts.omega_ref[-1]))
     angle_err = np.rad2deg(np.abs(ts.theta[-1] - ts.theta_ref[-1]))
     final_angle = float(np.nanmax(angle_err)) if np.any(np.isfinite(angle_err)) else float("nan")
+    attitude = attitude_error_deg(ts)
+    last_hold = ts.t >= ts.t[-1] - criterion.hold_s
 
     peak_tip = 0.0
     for series in ts.tip_deflections.values():
@@ -165,8 +132,11 @@ def summarise(ts: TimeSeries, criterion: SettlingCriterion | None = None) -> dic
     return {
         "settled": settled,
         "settle_time_s": settle_time,
+        "criteria": criteria,
         "final_rate_error_deg_s": float(np.max(rate_err)),
         "final_angle_error_deg": final_angle,
+        "final_attitude_error_deg": float(attitude[-1]),
+        "peak_attitude_error_deg_last_hold": float(np.max(attitude[last_hold])),
         "peak_torque_nm": float(np.max(np.abs(ts.torque_applied))),
         "saturation_fraction": float(np.mean(np.any(ts.saturated, axis=1))),
         "peak_tip_deflection_m": peak_tip,

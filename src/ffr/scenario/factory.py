@@ -215,7 +215,7 @@ def build_guidance(params: dict[str, Any] | None, extra_allowed: Iterable[str] =
     command = np.deg2rad(r.array("commanded_pseudo_angles_deg"))
     if profile == "reorientation":
         return ReorientationGuidance(command, q0, theta0)
-    return DetumblingReorientationGuidance(command, q0, theta0, threshold)
+    return DetumblingReorientationGuidance(command, q0, theta0, threshold, r.get("reorientation_origin"))
 
 
 def _rate_profile(flat: list[float]) -> RateProfile:
@@ -282,7 +282,13 @@ def _vehicle_design(r: _Reader, strategy: str, model_inertia: np.ndarray | None)
     why = "with gain_preset 'model'"
     values = {key: r.required(key, why) for key in MODEL_DESIGN_KEYS}
     if strategy == "rate_then_full_state":
-        values.update({key: r.required(key, why + " and strategy 'rate_then_full_state'") for key in MODEL_THRESHOLD_KEYS})
+        values["switch_threshold_deg_s"] = r.required("switch_threshold_deg_s", why + " and strategy 'rate_then_full_state'")
+        if r.get("mode_switch") == "with_return":
+            values["return_threshold_deg_s"] = r.required(
+                "return_threshold_deg_s", why + ", strategy 'rate_then_full_state' and mode_switch 'with_return'")
+        else:
+            # the one-way switch never returns: a threshold, if given, is checked and otherwise unused
+            values["return_threshold_deg_s"] = r.get("return_threshold_deg_s", 2.0 * values["switch_threshold_deg_s"])
     else:
         # No mode switch happens: the thresholds, if given, are checked and otherwise unused.
         values["switch_threshold_deg_s"] = r.get("switch_threshold_deg_s", 1.0)
@@ -344,27 +350,30 @@ def controller_design(params: dict[str, Any] | None, extra_allowed: Iterable[str
     record["damping_ratio"] = [float(point.damping)]
     record["rate_bandwidth_rad_s"] = [float(point.rate_bandwidth)]
 
-    rate_law = RateController(gains["rate_kr"])
+    form = r.get("attitude_error")
+    rate_law = RateController(gains["rate_kr"], form)
     if strategy == "rate_only":
         return rate_law, record
     if law_name == "pd":
-        law = PDController(gains["pd_kp"], gains["pd_kd"], r.get("pd_feedforward"), inertia)
+        law = PDController(gains["pd_kp"], gains["pd_kd"], r.get("pd_feedforward"), inertia, form)
     elif law_name == "ndi":
-        law = NDIController(gains["ndi_kp"], gains["ndi_kd"], inertia, r.get("reference_feedforward"))
+        law = NDIController(gains["ndi_kp"], gains["ndi_kd"], inertia, r.get("reference_feedforward"), form)
     else:
-        law = INDIController(gains["indi_kp"], gains["indi_kd"], inertia, r.get("reference_feedforward"))
+        law = INDIController(gains["indi_kp"], gains["indi_kd"], inertia, r.get("reference_feedforward"), form)
     switch, back = point.switch_threshold_deg_s, point.return_threshold_deg_s
-    if back <= switch:
+    one_way = r.get("mode_switch") == "one_way"
+    if not one_way and back <= switch:
         raise ParameterError(
             f"controller_node.return_threshold_deg_s = {back!r} is not allowed; allowed: a rate above "
             f"switch_threshold_deg_s = {switch!r} (hysteresis)"
         )
     if strategy == "rate_then_full_state":
         record["switch_threshold_deg_s"] = [float(switch)]
-        record["return_threshold_deg_s"] = [float(back)]
+        if not one_way:
+            record["return_threshold_deg_s"] = [float(back)]
     controller = ModeSwitchController(
-        rate_law, law, np.deg2rad(switch), np.deg2rad(back), r.get("switch_metric"),
-        full_state_from_start=(strategy == "full_state"),
+        rate_law, law, np.deg2rad(switch), None if one_way else np.deg2rad(back), r.get("switch_metric"),
+        full_state_from_start=(strategy == "full_state"), one_way=one_way, attitude_error=form,
     )
     return controller, record
 

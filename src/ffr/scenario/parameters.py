@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ffr.loop.closed_loop import SettlingCriterion
+from ffr.loop.criteria import SettlingCriterion
 from ffr.scenario.factory import SENSOR_KEYS, ControlSystem, ParameterError, build_control_system, build_sensor
 from ffr.plant.interface import Plant
 from ffr.errors import ModelError, ModelFileError, ScenarioError
@@ -218,10 +218,20 @@ def parse_plant_section(plant: dict[str, Any], controller: dict[str, Any] | None
     except ParameterError as error:
         raise ScenarioError(str(error)) from None
 
+    if not (get("settle_pseudo_angles") or get("settle_attitude") or get("settle_appendages")):
+        raise ScenarioError(f"{PLANT_NODE}.settle_pseudo_angles, settle_attitude and settle_appendages = false is not "
+                            "allowed; allowed: at least one of them true (a run must be judged on something)")
     criterion = SettlingCriterion(
         rate_tol_deg_s=get("settle_rate_tol_deg_s"),
         angle_tol_deg=get("settle_angle_tol_deg"),
         hold_s=get("settle_hold_s"),
+        judge_pseudo_angles=get("settle_pseudo_angles"),
+        judge_attitude=get("settle_attitude"),
+        attitude_tol_deg=get("settle_attitude_tol_deg"),
+        attitude_rate_tol_deg_s=get("settle_attitude_rate_tol_deg_s"),
+        judge_appendages=get("settle_appendages"),
+        tip_deflection_tol_m=get("settle_tip_deflection_m"),
+        elastic_energy_tol_j=get("settle_elastic_energy_j"),
     )
     return PlantConfig(
         model=model,

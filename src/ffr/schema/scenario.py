@@ -36,6 +36,9 @@ LAWS = ("pd", "ndi", "indi")
 STRATEGIES = ("rate_then_full_state", "full_state", "rate_only")
 GAIN_PRESETS = ("chaser", "stack", "model")
 RATE_ERROR_METRICS = ("max_abs", "norm")
+ATTITUDE_ERRORS = ("quaternion", "pseudo_angles")
+SWITCH_MODES = ("one_way", "with_return")
+REORIENTATION_ORIGINS = ("braked", "initial")
 
 #: The largest simulated run: one day. Every run keeps its time series in memory, about 0.5 kB
 #: per control tick (8.6e6 ticks at 100 Hz: about 4 GB, within this machine's 24 GB).
@@ -127,12 +130,34 @@ PLANT_SECTION = Section(PLANT_NODE, (
         default=1000.0, low=0.0, high=1e6, low_open=True),
     Key("divergence_rate_limit_deg_s", "float", "hub rate on any axis that ends the run as diverged", "deg/s",
         default=60.0, low=0.0, high=2 * MAX_RATE_DEG_S, low_open=True),
-    Key("settle_rate_tol_deg_s", "float", "settling criterion: rate error tolerance", "deg/s", default=0.01,
-        low=0.0, high=MAX_RATE_DEG_S, low_open=True),
-    Key("settle_angle_tol_deg", "float", "settling criterion: angle error tolerance", "deg", default=0.1,
-        low=0.0, high=180.0, low_open=True),
-    Key("settle_hold_s", "float", "settling criterion: time the errors must stay inside", "s", default=60.0,
-        low=0.0, high=MAX_DURATION_S, low_open=True),
+    Key("settle_pseudo_angles", "bool", "settling criterion: ask for the paper's pseudo-angle criterion (always "
+        "judged and reported; asked, it must be met to count as settled)", default=False,
+        why="pseudo angles are integrals of the rates, not an attitude: a run can meet them 2 deg off the "
+            "target (docs/control.md, success criterion)"),
+    Key("settle_rate_tol_deg_s", "float", "settling criterion, pseudo angles: rate error tolerance per axis",
+        "deg/s", default=0.01, low=0.0, high=MAX_RATE_DEG_S, low_open=True),
+    Key("settle_angle_tol_deg", "float", "settling criterion, pseudo angles: angle error tolerance per axis", "deg",
+        default=0.1, low=0.0, high=180.0, low_open=True),
+    Key("settle_attitude", "bool", "settling criterion: ask for the true attitude (rotation angle of q_R^-1 q) and "
+        "rate error", default=True),
+    Key("settle_attitude_tol_deg", "float", "settling criterion, attitude: rotation angle of q_R^-1 q (shortest)",
+        "deg", default=0.1, low=0.0, high=180.0, low_open=True,
+        why="docking with a tumbling target needs the axes aligned to tenths of a degree"),
+    Key("settle_attitude_rate_tol_deg_s", "float", "settling criterion, attitude: norm of omega - C_BR omega_R",
+        "deg/s", default=0.01, low=0.0, high=MAX_RATE_DEG_S, low_open=True,
+        why="0.01 deg/s over the 60 s hold moves the attitude by at most 0.6 deg"),
+    Key("settle_appendages", "bool", "settling criterion: ask for the appendages at rest (flexible plants; a plant "
+        "without appendages is not judged on them)", default=True),
+    Key("settle_tip_deflection_m", "float", "settling criterion, appendages: largest elastic tip deflection of any "
+        "panel", "m", default=0.01, low=0.0, high=100.0, low_open=True,
+        why="10 mm turns the 14.2 m Envisat panel's tip by about 0.06 deg in its first mode, below the attitude "
+            "tolerance; following the tumbling target bends the chaser panel by 0.15 mm"),
+    Key("settle_elastic_energy_j", "float", "settling criterion, appendages: elastic energy of the plant", "J",
+        default=1e-3, low=0.0, high=1e9, low_open=True,
+        why="a static 10 mm tip deflection of the Envisat panel stores 6e-4 J; the energy also shows modes the "
+            "tip does not (torsion)"),
+    Key("settle_hold_s", "float", "settling criterion: time every asked part must stay inside, together", "s",
+        default=60.0, low=0.0, high=MAX_DURATION_S, low_open=True),
     Key("mode", "choice", "timing mode: lock-step (deterministic) or paced by the wall clock",
         default="lockstep", choices=TIMING_MODES),
     Key("lockstep_timeout_s", "float", "wall time to wait for a tick's torque before it is a fault", "s",
@@ -200,6 +225,12 @@ GUIDANCE_SECTION = Section(GUIDANCE_NODE, (
         default="hold", choices=("hold", "none")),
     Key("phase_rate_threshold_deg_s", "float", "rate below which a detumbling phase ends", "deg/s",
         default=2.0, low=0.0, high=MAX_RATE_DEG_S, low_open=True),
+    Key("reorientation_origin", "choice", "detumbling_reorientation: the commanded rotation (commanded minus "
+        "initial pseudo angles) starts where braking ended, the reference following the hub until then (braked), "
+        "or the command is absolute from the start (initial: the angles integrated while braking are unwound)",
+        default="braked", choices=REORIENTATION_ORIGINS,
+        why="after minutes of tumbling the pseudo angles have grown by radians; commanding them back to zero "
+            "turns the vehicle through all of them again"),
     Key("propagation_rtol", "float", "relative tolerance of the target propagation", default=1e-12,
         low=0.0, high=1e-3, low_open=True, high_open=True),
     Key("propagation_atol", "float", "absolute tolerance of the target propagation", default=1e-14,
@@ -245,14 +276,24 @@ CONTROLLER_SECTION = Section(CONTROLLER_NODE, (
     Key(name="rate_kr", description="rate-damping gains", unit="N m s/rad", **_GAIN),
     Key("pd_feedforward", "choice", "PD reference feedforward", default="reference", choices=("none", "reference")),
     Key("reference_feedforward", "bool", "NDI/INDI reference feedforward", default=True),
+    Key("attitude_error", "choice", "the attitude error the laws act on: quaternion (the true attitude, "
+        "2 vec(q_R^-1 q) the short way, reference rates in body axes) or pseudo_angles (the paper's theta - "
+        "theta_R, Eq. 24)", default="quaternion", choices=ATTITUDE_ERRORS,
+        why="pseudo angles are not an attitude: a law on them can track them while the attitude is 2 deg off "
+            "(docs/control.md)"),
+    Key("mode_switch", "choice", "strategy rate_then_full_state: one_way (the paper's: full state to the end) or "
+        "with_return (back to rate control above return_threshold_deg_s)", default="one_way",
+        choices=SWITCH_MODES, why="a switch that returns cycles when the full-state law demands rates above the "
+                                  "return threshold"),
     Key("switch_metric", "choice", "rate-error size the mode switch compares", default="max_abs",
         choices=RATE_ERROR_METRICS),
     Key("switch_threshold_deg_s", "float", "rate error below which full-state control starts", "deg/s",
         low=0.0, high=MAX_RATE_DEG_S, low_open=True,
         default_note="the gain preset's; required with gain_preset model and strategy rate_then_full_state"),
-    Key("return_threshold_deg_s", "float", "rate error above which rate control returns (above the switch "
-        "threshold)", "deg/s", low=0.0, high=MAX_RATE_DEG_S, low_open=True,
-        default_note="the gain preset's; required with gain_preset model and strategy rate_then_full_state"),
+    Key("return_threshold_deg_s", "float", "mode_switch with_return: rate error above which rate control returns "
+        "(above the switch threshold)", "deg/s", low=0.0, high=MAX_RATE_DEG_S, low_open=True,
+        default_note="the gain preset's; required with gain_preset model, strategy rate_then_full_state and "
+                     "mode_switch with_return"),
     Key("torque_limit_nm", "vector", "actuator torque limit per body axis, or one for all", "N m", default=50.0,
         lengths=(3,), scalar_ok=True, low=0.0, high=math.inf, low_open=True, allow_inf=True),
     Key("control_rate_hz", "float", "control rate (its period is whole plant steps)", "Hz", default=100.0,

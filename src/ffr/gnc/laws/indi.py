@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ffr.gnc.guidance import Reference
-from ffr.gnc.laws.pd import ControlLawError, gain_vector, model_inertia_matrix, tracking_errors
+from ffr.gnc.laws.pd import ControlLawError, _check_form, gain_vector, model_inertia_matrix, tracking_error
 from ffr.plant.interface import HubState
 
 
@@ -34,6 +34,8 @@ class INDIController:
         kd: inner-loop gains, 1/s.
         model_inertia: the controller's J (the control effectiveness J^-1 of Eq. 30), kg m^2.
         reference_feedforward: include omega_R in u2 and omega_dot_R in v (default True).
+        attitude_error: ``"pseudo_angles"`` (the paper's, N = I) or ``"quaternion"`` (e = 2 vec(q_R^-1 q)
+            the short way, omega_R and omega_dot_R in body axes; ``ffr.gnc.laws.pd.tracking_error``).
     """
 
     mode = "full_state"
@@ -44,11 +46,13 @@ class INDIController:
         kd: float | np.ndarray,
         model_inertia: np.ndarray,
         reference_feedforward: bool = True,
+        attitude_error: str = "pseudo_angles",
     ) -> None:
         self.kp = gain_vector(kp, "kp")
         self.kd = gain_vector(kd, "kd")
         self.model_inertia = model_inertia_matrix(model_inertia)
         self.reference_feedforward = bool(reference_feedforward)
+        self.attitude_error = _check_form(attitude_error)
         self.reset()
 
     def reset(self) -> None:
@@ -63,18 +67,21 @@ class INDIController:
         self.torque_previous_B = torque.copy()
 
     def rate_command(self, state: HubState, ref: Reference) -> np.ndarray:
-        """u2 = N^-1 (-K_p e) + omega_R, rad/s (Eqs. 33-34)."""
-        e, _ = tracking_errors(state, ref)
-        u2 = -self.kp * e
+        """u2 = N^-1 (-K_p e) + omega_R, rad/s (Eqs. 33-34; N = I, omega_R in body axes)."""
+        return self._rate_command(tracking_error(state, ref, self.attitude_error))
+
+    def _rate_command(self, err) -> np.ndarray:
+        u2 = -self.kp * err.angle
         if self.reference_feedforward:
-            u2 = u2 + ref.omega_RN_R
+            u2 = u2 + err.omega_ref_B
         return u2
 
     def virtual_control(self, state: HubState, ref: Reference) -> np.ndarray:
         """v = -K_d (omega - u2) + omega_dot_R, rad/s^2 (Eq. 35)."""
-        v = -self.kd * (state.omega_BN_B - self.rate_command(state, ref))
+        err = tracking_error(state, ref, self.attitude_error)
+        v = -self.kd * (state.omega_BN_B - self._rate_command(err))
         if self.reference_feedforward:
-            v = v + ref.omega_dot_RN_R
+            v = v + err.omega_dot_ref_B
         return v
 
     def compute(self, state: HubState, ref: Reference, t: float) -> np.ndarray:

@@ -6,7 +6,7 @@ import numpy as np
 
 from ffr.geometry.attitude import cross3
 from ffr.gnc.guidance import Reference
-from ffr.gnc.laws.pd import gain_vector, model_inertia_matrix, tracking_errors
+from ffr.gnc.laws.pd import _check_form, gain_vector, model_inertia_matrix, tracking_error
 from ffr.plant.interface import HubState
 
 
@@ -27,6 +27,7 @@ class NDIController:
         kd: outer-loop derivative gains, 1/s (= 2 zeta omega_n).
         model_inertia: the controller's model J, kg m^2.
         reference_feedforward: include omega_dot_R in v (default True).
+        attitude_error: ``"pseudo_angles"`` or ``"quaternion"`` (``ffr.gnc.laws.pd.tracking_error``).
     """
 
     mode = "full_state"
@@ -37,11 +38,13 @@ class NDIController:
         kd: float | np.ndarray,
         model_inertia: np.ndarray,
         reference_feedforward: bool = True,
+        attitude_error: str = "pseudo_angles",
     ) -> None:
         self.kp = gain_vector(kp, "kp")
         self.kd = gain_vector(kd, "kd")
         self.model_inertia = model_inertia_matrix(model_inertia)
         self.reference_feedforward = bool(reference_feedforward)
+        self.attitude_error = _check_form(attitude_error)
 
     def reset(self) -> None:
         """NDI has no memory."""
@@ -51,10 +54,10 @@ class NDIController:
 
     def virtual_control(self, state: HubState, ref: Reference) -> np.ndarray:
         """Commanded angular acceleration v, rad/s^2."""
-        e, e_dot = tracking_errors(state, ref)
-        v = -(self.kp * e + self.kd * e_dot)
+        err = tracking_error(state, ref, self.attitude_error)
+        v = -(self.kp * err.angle + self.kd * err.rate)
         if self.reference_feedforward:
-            v = v + ref.omega_dot_RN_R
+            v = v + err.omega_dot_ref_B
         return v
 
     def compute(self, state: HubState, ref: Reference, t: float) -> np.ndarray:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ffr.gnc.guidance import Reference
-from ffr.gnc.laws.pd import gain_vector
+from ffr.gnc.laws.pd import _check_form, gain_vector, rate_error
 from ffr.plant.interface import HubState
 
 
@@ -15,12 +15,17 @@ class RateController:
     Args:
         kr: rate gains per axis, N m s/rad (K_r = J omega_r gives a first-order rate loop with
             time constant 1/omega_r on each principal axis).
+        attitude_error: the error form of the full-state law it hands over to: ``pseudo_angles``
+            compares omega and omega_R per component (the paper), ``quaternion`` with omega_R in
+            body axes (C_BR omega_RN_R: the body then turns with the reference frame;
+            ``ffr.gnc.laws.pd.rate_error``). The same when the attitudes agree.
     """
 
     mode = "rate"
 
-    def __init__(self, kr: float | np.ndarray) -> None:
+    def __init__(self, kr: float | np.ndarray, attitude_error: str = "pseudo_angles") -> None:
         self.kr = gain_vector(kr, "kr")
+        self.attitude_error = _check_form(attitude_error)
 
     def reset(self) -> None:
         """Rate control has no memory."""
@@ -30,4 +35,4 @@ class RateController:
 
     def compute(self, state: HubState, ref: Reference, t: float) -> np.ndarray:
         """Commanded body torque, N m."""
-        return -self.kr * (state.omega_BN_B - ref.omega_RN_R)
+        return -self.kr * rate_error(state, ref, self.attitude_error)
