@@ -14,6 +14,15 @@ ffr_plant_node:
     duration_s: 120.0
     torque_safety_limit_nm: 1000.0
     divergence_rate_limit_deg_s: 60.0
+    # success: the true attitude within 0.1 deg and 0.01 deg/s of the target's and the panel at rest,
+    # held 60 s; the paper's pseudo-angle criterion is judged and reported, not asked
+    settle_attitude: true
+    settle_attitude_tol_deg: 0.1
+    settle_attitude_rate_tol_deg_s: 0.01
+    settle_appendages: true
+    settle_tip_deflection_m: 0.01
+    settle_elastic_energy_j: 0.001
+    settle_pseudo_angles: false
     settle_rate_tol_deg_s: 0.01
     settle_angle_tol_deg: 0.1
     settle_hold_s: 60.0
@@ -30,5 +39,6 @@ controller_node:
     strategy: full_state
     law: pd
     gain_preset: chaser
+    attitude_error: quaternion   # the true attitude (pseudo_angles: the paper's form)
     torque_limit_nm: 50.0
     control_rate_hz: 100.0

@@ -12,7 +12,7 @@ on the docked stack (Eq. 20), 60 runs, and writes ``DIR/table2.md``, ``DIR/table
 ``DIR/runs.json`` and ``DIR/figure12_rate_vs_limit_<hub>.png``. Runs go to a local process pool by
 default, or to a Dask distributed scheduler with ``--scheduler ADDRESS`` (the ``distributed``
 package is imported only then). Each run is judged by the scenario success criterion
-(``ffr.loop.closed_loop.SettlingCriterion``).
+(``ffr.loop.criteria.SettlingCriterion``: attitude, appendages, and the paper's pseudo angles when asked).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ from tqdm import tqdm
 
 from ffr.gnc.gain_design import GAIN_PRESETS
 from ffr.loop.batch import RunResult, execute, json_ready
-from ffr.loop.closed_loop import SettlingCriterion
+from ffr.loop.criteria import SettlingCriterion, describe, failure_text
 from ffr.scenario.parameters import build_scenario
 from ffr.errors import CampaignError
 
@@ -290,6 +290,8 @@ def _cell(summary: dict[str, Any]) -> str:
         return f"PASS ({_fmt(summary.get('settle_time_s'), 4)} s)"
     if summary.get("stopped_early"):
         return f"FAIL ({summary.get('failure')} at {_fmt(summary.get('stop_time_s'), 3)} s)"
+    if summary.get("criteria"):
+        return f"FAIL ({failure_text(summary)})"  # the parts not met (ffr.loop.criteria)
     note = str(summary.get("note", ""))
     if note.startswith("within tolerance only"):
         held = note.split("last ")[-1].split(" s")[0]
@@ -306,10 +308,8 @@ def write_markdown(results: Sequence[CampaignRun], path: Path, meta: dict[str, A
         "",
         f"Plant `{meta['plant']}`, {meta['duration_s']:g} s simulated per run, "
         f"{len(results)} runs in {meta['wall_time_s']:.0f} s wall time ({meta['executor']}).",
-        f"Criterion: every axis |omega - omega_R| < {meta['criterion']['rate_tol_deg_s']:g} deg/s and "
-        f"|theta - theta_R| < {meta['criterion']['angle_tol_deg']:g} deg (where an angle is commanded), held "
-        f"for the last {meta['criterion']['hold_s']:g} s or more. A cell gives the result and the settle "
-        "time, the final rate error, or how and when the run was stopped.",
+        f"Criterion: {describe(SettlingCriterion(**meta['criterion']))}. A cell gives the result and the settle "
+        "time, the parts not met with their final values, or how and when the run was stopped.",
     ]
     for hub in sorted({r.hub_model for r in results}):
         group = [r for r in results if r.hub_model == hub]

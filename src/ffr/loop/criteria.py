@@ -326,3 +326,23 @@ def unjudged(criterion: SettlingCriterion | None, note: str) -> dict[str, dict[s
     return {part: {"asked": bool(asked[part]), "met": False, "settle_time_s": nan, "hold_s": float(c.hold_s),
                    "tolerances": dict(tolerances[part]), "final": {k: nan for k in tolerances[part]}, "note": note}
             for part in PARTS}
+
+
+def failure_text(summary: dict[str, Any]) -> str:
+    """Why a run is not settled, short, for a table cell: each asked part not met with its final
+    values over tolerance (``attitude 1.76 deg; appendages tip 0.025 m``), or the note's first words."""
+    units = {"angle_deg": "deg", "rate_deg_s": "deg/s", "tip_deflection_m": "m", "elastic_energy_j": "J"}
+    names = {"angle_deg": "", "rate_deg_s": "rate ", "tip_deflection_m": "tip ", "elastic_energy_j": "energy "}
+    items = []
+    for part, entry in summary.get("criteria", {}).items():
+        if not entry.get("asked") or entry.get("met"):
+            continue
+        final, tol = entry.get("final", {}), entry.get("tolerances", {})
+        over = [f"{names[k]}{final[k]:.3g} {units[k]}" for k in final
+                if final[k] is not None and not math.isnan(final[k]) and not final[k] < tol[k]]
+        if over:
+            items.append(f"{PART_LABELS.get(part, part)} {', '.join(over)}")
+        else:
+            note = str(entry.get("note", ""))
+            items.append(f"{PART_LABELS.get(part, part)}: {note.split(' (')[0]}" if note else PART_LABELS.get(part, part))
+    return "; ".join(items)
