@@ -13,7 +13,10 @@ What must hold:
   501 ticks, 0..500), tick stamps in steps of exactly 10 ms, no gaps; with the default ideal
   sensor plant/true_state (recorded, but published only for a sensor model that is not ideal)
   stays empty and the summary takes the truth from plant/state;
-- summary.json of the ROS run has the batch runner's keys and the same settling figures;
+- summary.json of the ROS run has the batch runner's keys, the same settling figures and the same
+  criteria (the true attitude, the panel, the pseudo angles: ffr.loop.criteria);
+- the controller node ran the scenario's laws on the true attitude (attitude_error: quaternion):
+  the paper's pseudo-angle form gives other torques;
 - the guidance ran with its reference preview (synchronisation depends on time alone), so the
   equalities above hold with references published a tick ahead.
 """
@@ -53,26 +56,43 @@ def runs(tmp_path_factory):
     return results
 
 
-def test_ros_run_matches_batch_runner(runs):
+def test_ros_run_matches_batch_runner(runs, tmp_path):
     batch = load_timeseries(runs['batch'] / 'timeseries.npz')
     ros = load_timeseries(runs['ros_a'] / 'timeseries.npz')
     assert_same_series(ros, batch, TICKS)
+    # The scenario's laws act on the true attitude (attitude_error: quaternion): the controller node
+    # ran that form, since the paper's pseudo-angle form commands other torques within these 5 s
+    # (measured difference 1.2 N m; bound 1e-3 N m, a million times the equality's tolerance).
+    params = write_scenario(tmp_path / 'pseudo.yaml', 0, plant={'duration_s': DURATION_S},
+                            controller={'attitude_error': 'pseudo_angles'})
+    pseudo = run_from_params(params, tmp_path / 'pseudo').series
+    assert abs(pseudo.torque_applied - ros.torque_applied).max() > 1e-3
 
 
 def test_summary_has_batch_keys_and_figures(runs):
     batch = json.loads((runs['batch'] / 'summary.json').read_text())
     ros = json.loads((runs['ros_a'] / 'summary.json').read_text())
     assert set(batch) - {'build_wall_time_s'} <= set(ros)
+    # the same judgement (ffr.loop.criteria) of the same series; times to 1e-9 s, since the ROS series
+    # takes them from the tick stamps (2.51) and the batch one as t0 + k dt (2.5100000000000002)
+    assert _rounded(ros['criteria']) == _rounded(batch['criteria'])
     for key in ('settled', 'settle_time_s', 'final_rate_error_deg_s', 'final_angle_error_deg', 'peak_torque_nm',
                 'saturation_fraction', 'peak_tip_deflection_m', 'energy_drift_rel', 'sim_time_s', 'switch_time_s',
-                'peak_rate_deg_s', 'stopped_early'):
-        assert ros[key] == batch[key], key
+                'peak_rate_deg_s', 'stopped_early', 'final_attitude_error_deg'):
+        assert _rounded(ros[key]) == _rounded(batch[key]), key
     assert ros['ros']['outcome'] == 'completed'
     assert ros['ros']['faults'] == {}
     assert ros['bag_record']['truth_topic'] == '/plant/state'
     assert 'the reference of each next tick is published ahead' in (runs['ros_a'] / 'logs' / 'guidance.log').read_text()
     for name in ('rates.png', 'torques.png', 'tip_deflections.png', 'energies.png', 'angle_errors.png'):
         assert (runs['ros_a'] / name).stat().st_size > 0
+
+
+def _rounded(value):
+    """`value` with every float rounded to 9 decimals (nested dicts too)."""
+    if isinstance(value, dict):
+        return {k: _rounded(v) for k, v in value.items()}
+    return round(value, 9) if isinstance(value, float) else value
 
 
 def _messages(bag: Path) -> dict[str, list]:

@@ -83,8 +83,8 @@ class ControllerNode(Node):
         self.ready = False
         self.complete: list[tuple[wire.DecodedPlantState, wire.DecodedReference]] = []
         self.get_logger().info(
-            f'controller {type(self.controller).__name__} (mode {getattr(self.controller, "mode", "")}), '
-            f'torque limit {self.saturation.limit.tolist()} N m')
+            f'controller {type(self.controller).__name__} (mode {getattr(self.controller, "mode", "")}, attitude error '
+            f'{getattr(self.controller, "attitude_error", "")}), torque limit {self.saturation.limit.tolist()} N m')
 
     def _on_state(self, data: bytes) -> None:
         msg = self._decode(wire.decode_plant_state, data, 'plant state')
