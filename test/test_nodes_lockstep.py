@@ -31,7 +31,8 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
 from scenario_runs import assert_same_series, plain, run_scenario, write_scenario  # noqa: E402
 
-from ffr.loop.batch import load_timeseries, run_from_params  # noqa: E402
+from ffr.loop.batch import load_timeseries, run_from_params, run_parameters  # noqa: E402
+from ffr.scenario.parameters import load_parameter_file  # noqa: E402
 from ffr_bag.bag_io import open_bag_reader  # noqa: E402
 from ffr_ros.processes import domain_id_for  # noqa: E402
 
@@ -61,12 +62,12 @@ def test_ros_run_matches_batch_runner(runs, tmp_path):
     ros = load_timeseries(runs['ros_a'] / 'timeseries.npz')
     assert_same_series(ros, batch, TICKS)
     # The scenario's laws act on the true attitude (attitude_error: quaternion): the controller node
-    # ran that form, since the paper's pseudo-angle form commands other torques within these 5 s
-    # (measured difference 1.2 N m; bound 1e-3 N m, a million times the equality's tolerance).
-    params = write_scenario(tmp_path / 'pseudo.yaml', 0, plant={'duration_s': DURATION_S},
+    # ran that form, since the paper's pseudo-angle form commands other torques within the first
+    # second (measured 0.065 N m; bound 1e-3 N m, a million times the equality's tolerance).
+    params = write_scenario(tmp_path / 'pseudo.yaml', 0, plant={'duration_s': 1.0},
                             controller={'attitude_error': 'pseudo_angles'})
-    pseudo = run_from_params(params, tmp_path / 'pseudo').series
-    assert abs(pseudo.torque_applied - ros.torque_applied).max() > 1e-3
+    pseudo = run_parameters(load_parameter_file(params)).series
+    assert abs(pseudo.torque_applied - ros.torque_applied[:len(pseudo.t)]).max() > 1e-3
 
 
 def test_summary_has_batch_keys_and_figures(runs):
