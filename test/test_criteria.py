@@ -173,7 +173,7 @@ def _sync(form: str) -> tuple[dict, np.ndarray]:
     system = build_control_system({"guidance_node": {"profile": "synchronisation"},
                                    "controller_node": {"law": "indi", "attitude_error": form}})
     ts = run_closed_loop(RigidPlant(J_CHASER), system.guidance, system.controller, system.saturation,
-                         system.sensor, 120.0, system.control_dt)
+                         system.sensor, 90.0, system.control_dt)  # the hold of 60 s fits after 30 s
     return summarise(ts, SettlingCriterion(judge_pseudo_angles=True, judge_attitude=True)), attitude_error_deg(ts)
 
 
