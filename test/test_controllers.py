@@ -479,3 +479,51 @@ def test_factory_accepts_topic_keys_and_refuses_node_only_keys():
     with pytest.raises(ParameterError, match="unknown parameter.*wait_for_subscribers"):
         build_control_system(params)
     build_control_system(params, extra_allowed=("wait_for_subscribers",))
+
+
+# --- laws on the error quaternion -------------------------------------------------------------
+
+def _turned(angle_deg: float, axis=(0.0, 0.0, 1.0), omega=(0.0, 0.0, 0.0)) -> HubState:
+    from ffr.geometry.attitude import quat_from_rotation_vector
+    q = quat_from_rotation_vector(np.deg2rad(angle_deg) * np.asarray(axis, float))
+    return HubState(t=0.0, q_BN=q, omega_BN_B=np.array(omega, float), omega_dot_BN_B=np.zeros(3),
+                    theta_pseudo=np.zeros(3))
+
+
+def test_quaternion_pd_takes_the_shortest_rotation_for_q_and_minus_q():
+    """Body 90 deg about z from the reference (identity): e = 2 vec(q_BR) = (0, 0, 2 sin 45 deg), so
+    PD with kp = (2, 3, 4) commands -(0, 0, 4 sqrt 2) N m; -q (the same attitude) commands the same;
+    350 deg about z is -10 deg, so the torque turns the body back the short way, +4 * 2 sin 5 deg.
+    The pseudo angles (all zero here) play no part. Hand values to HAND."""
+    law = PDController(kp=[2.0, 3.0, 4.0], kd=[1.0, 1.0, 1.0], attitude_error="quaternion")
+    expected = np.array([0.0, 0.0, -4.0 * 2.0 * np.sin(np.pi / 4)])
+    state = _turned(90.0)
+    np.testing.assert_allclose(law.compute(state, _ref(), 0.0), expected, rtol=0, atol=HAND)
+    flipped = HubState(t=0.0, q_BN=-state.q_BN, omega_BN_B=np.zeros(3), omega_dot_BN_B=np.zeros(3),
+                       theta_pseudo=np.zeros(3))
+    np.testing.assert_allclose(law.compute(flipped, _ref(), 0.0), expected, rtol=0, atol=HAND)
+    np.testing.assert_allclose(law.compute(_turned(350.0), _ref(), 0.0),
+                               [0.0, 0.0, 4.0 * 2.0 * np.sin(np.deg2rad(5.0))], rtol=0, atol=HAND)
+    assert np.all(PDController(kp=1.0, kd=1.0).compute(state, _ref(), 0.0) == 0.0)  # pseudo angles: no error
+
+
+def test_quaternion_rate_error_takes_the_reference_rate_in_body_axes():
+    """Body 90 deg about z from R, reference turning at (1, 0, 0) rad/s in R = (0, -1, 0) in B: a body
+    turning at (0, -1, 0) has no rate error, so the rate law (kr = 5) commands nothing and INDI's rate
+    command u2 is exactly the reference rate in body axes plus -K_p e (e about z only)."""
+    state = _turned(90.0, omega=(0.0, -1.0, 0.0))
+    ref = _ref(omega=(1.0, 0.0, 0.0))
+    np.testing.assert_allclose(RateController(5.0, "quaternion").compute(state, ref, 0.0), 0.0, rtol=0, atol=HAND)
+    assert np.abs(RateController(5.0).compute(state, ref, 0.0)).max() == pytest.approx(5.0)  # the paper's form
+    indi = INDIController(kp=2.0, kd=3.0, model_inertia=J_TEST, attitude_error="quaternion")
+    np.testing.assert_allclose(indi.rate_command(state, ref), [0.0, -1.0, -2.0 * 2.0 * np.sin(np.pi / 4)],
+                               rtol=0, atol=HAND)
+
+
+def test_attitude_error_forms_agree_with_the_schema():
+    """The laws' forms are the schema's choices (one list for the file and the code)."""
+    from ffr.gnc.laws.pd import ATTITUDE_ERRORS
+    from ffr.schema.scenario import CONTROLLER_SECTION
+    assert set(ATTITUDE_ERRORS) == set(CONTROLLER_SECTION["attitude_error"].choices)
+    with pytest.raises(ControlLawError, match="attitude_error"):
+        PDController(kp=1.0, kd=1.0, attitude_error="mrp")

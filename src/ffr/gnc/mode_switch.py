@@ -13,7 +13,7 @@ from typing import Protocol
 import numpy as np
 
 from ffr.gnc.guidance import Reference
-from ffr.gnc.laws.pd import ControlLawError, _check_form, rate_error
+from ffr.gnc.laws.pd import ControlLawError, check_attitude_error, rate_error
 from ffr.plant.interface import HubState
 
 RATE_ERROR_METRICS = ("max_abs", "norm")
@@ -91,7 +91,7 @@ class ModeSwitchController:
         self.metric = metric
         self.full_state_from_start = bool(full_state_from_start)
         self.one_way = bool(one_way)
-        self.attitude_error = _check_form(attitude_error)
+        self.attitude_error = check_attitude_error(attitude_error)
         self.reset()
 
     def reset(self) -> None:

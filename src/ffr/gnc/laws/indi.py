@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ffr.gnc.guidance import Reference
-from ffr.gnc.laws.pd import ControlLawError, _check_form, gain_vector, model_inertia_matrix, tracking_error
+from ffr.gnc.laws.pd import ControlLawError, check_attitude_error, gain_vector, model_inertia_matrix, tracking_error
 from ffr.plant.interface import HubState
 
 
@@ -52,7 +52,7 @@ class INDIController:
         self.kd = gain_vector(kd, "kd")
         self.model_inertia = model_inertia_matrix(model_inertia)
         self.reference_feedforward = bool(reference_feedforward)
-        self.attitude_error = _check_form(attitude_error)
+        self.attitude_error = check_attitude_error(attitude_error)
         self.reset()
 
     def reset(self) -> None:

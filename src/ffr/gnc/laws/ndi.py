@@ -6,7 +6,7 @@ import numpy as np
 
 from ffr.geometry.attitude import cross3
 from ffr.gnc.guidance import Reference
-from ffr.gnc.laws.pd import _check_form, gain_vector, model_inertia_matrix, tracking_error
+from ffr.gnc.laws.pd import check_attitude_error, gain_vector, model_inertia_matrix, tracking_error
 from ffr.plant.interface import HubState
 
 
@@ -44,7 +44,7 @@ class NDIController:
         self.kd = gain_vector(kd, "kd")
         self.model_inertia = model_inertia_matrix(model_inertia)
         self.reference_feedforward = bool(reference_feedforward)
-        self.attitude_error = _check_form(attitude_error)
+        self.attitude_error = check_attitude_error(attitude_error)
 
     def reset(self) -> None:
         """NDI has no memory."""

@@ -70,7 +70,8 @@ class TrackingError:
     omega_dot_ref_B: np.ndarray
 
 
-def _check_form(form: str) -> str:
+def check_attitude_error(form: str) -> str:
+    """`form` if it is one of ``ATTITUDE_ERRORS``; else ControlLawError naming it."""
     if form not in ATTITUDE_ERRORS:
         raise ControlLawError(f"attitude_error must be one of {', '.join(ATTITUDE_ERRORS)}; got {form!r}")
     return form
@@ -89,7 +90,7 @@ def reference_in_body(state: HubState, ref: Reference) -> tuple[np.ndarray, np.n
 def rate_error(state: HubState, ref: Reference, form: str = "pseudo_angles") -> np.ndarray:
     """omega - omega_R (rad/s): per component (``pseudo_angles``, the paper's) or with the reference
     rate in body axes, omega_BN_B - C_BR omega_RN_R (``quaternion``: the rate of B relative to R)."""
-    if _check_form(form) == "pseudo_angles":
+    if check_attitude_error(form) == "pseudo_angles":
         return state.omega_BN_B - ref.omega_RN_R
     return state.omega_BN_B - reference_in_body(state, ref)[1]
 
@@ -114,26 +115,12 @@ def tracking_error(state: HubState, ref: Reference, form: str = "pseudo_angles")
             f"a full-state law needs an angle reference; reference phase {ref.phase!r} has "
             f"theta_R={ref.theta_R!r} (use rate control for a rate-only reference)"
         )
-    if _check_form(form) == "pseudo_angles":
+    if check_attitude_error(form) == "pseudo_angles":
         return TrackingError(state.theta_pseudo - ref.theta_R, state.omega_BN_B - ref.omega_RN_R,
                              np.asarray(ref.omega_RN_R, dtype=float), np.asarray(ref.omega_dot_RN_R, dtype=float))
     q_BR, omega_ref_B, omega_dot_R_B = reference_in_body(state, ref)
     e_dot = state.omega_BN_B - omega_ref_B
     return TrackingError(2.0 * q_BR[:3], e_dot, omega_ref_B, omega_dot_R_B - cross3(e_dot, omega_ref_B))
-
-
-def tracking_errors(state: HubState, ref: Reference) -> tuple[np.ndarray, np.ndarray]:
-    """(e, e_dot) = (theta - theta_R, omega - omega_R) on pseudo Euler angles (Eqs. 24, 27).
-
-    Raises:
-        ControlLawError: if the reference carries no angle (NaN), since a full-state law needs one.
-    """
-    if not ref.has_attitude:
-        raise ControlLawError(
-            f"a full-state law needs an angle reference; reference phase {ref.phase!r} has "
-            f"theta_R={ref.theta_R!r} (use rate control for a rate-only reference)"
-        )
-    return state.theta_pseudo - ref.theta_R, state.omega_BN_B - ref.omega_RN_R
 
 
 class PDController:
@@ -170,7 +157,7 @@ class PDController:
             raise ControlLawError("model_inertia must be given with feedforward='reference'; got None")
         self.feedforward = feedforward
         self.model_inertia = None if model_inertia is None else model_inertia_matrix(model_inertia)
-        self.attitude_error = _check_form(attitude_error)
+        self.attitude_error = check_attitude_error(attitude_error)
 
     def reset(self) -> None:
         """PD has no memory."""

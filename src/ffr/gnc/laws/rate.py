@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ffr.gnc.guidance import Reference
-from ffr.gnc.laws.pd import _check_form, gain_vector, rate_error
+from ffr.gnc.laws.pd import check_attitude_error, gain_vector, rate_error
 from ffr.plant.interface import HubState
 
 
@@ -25,7 +25,7 @@ class RateController:
 
     def __init__(self, kr: float | np.ndarray, attitude_error: str = "pseudo_angles") -> None:
         self.kr = gain_vector(kr, "kr")
-        self.attitude_error = _check_form(attitude_error)
+        self.attitude_error = check_attitude_error(attitude_error)
 
     def reset(self) -> None:
         """Rate control has no memory."""
