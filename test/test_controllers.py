@@ -182,9 +182,10 @@ class _ConstantLaw:
 
 
 def test_mode_switch_hysteresis_sequence():
-    """rate -> full_state below 1 deg/s; stays full_state up to 3 deg/s; back to rate above 3."""
+    """With the return path: rate -> full_state below 1 deg/s; stays full_state up to 3 deg/s; back
+    to rate above 3."""
     rate, full = _ConstantLaw([1.0, 0.0, 0.0]), _ConstantLaw([0.0, 2.0, 0.0])
-    switch = ModeSwitchController(rate, full, np.deg2rad(1.0), np.deg2rad(3.0))
+    switch = ModeSwitchController(rate, full, np.deg2rad(1.0), np.deg2rad(3.0), one_way=False)
     sequence = [  # (per-axis max rate error in deg/s, expected mode)
         (5.0, "rate"), (1.2, "rate"), (0.9, "full_state"), (2.5, "full_state"),
         (2.99, "full_state"), (3.1, "rate"), (2.0, "rate"), (0.5, "full_state"),
@@ -196,6 +197,19 @@ def test_mode_switch_hysteresis_sequence():
         np.testing.assert_array_equal(torque, full.torque if expected == "full_state" else rate.torque)
     assert [m for _, m in switch.switch_log] == ["full_state", "rate", "full_state"]
     assert [t for t, _ in switch.switch_log] == [2.0, 5.0, 7.0]
+
+
+def test_mode_switch_is_one_way_by_default():
+    """The paper's switch (the default): the sequence of the hysteresis test switches once, at the
+    first error below 1 deg/s, and never returns, not even at 10 deg/s; no return threshold needed."""
+    rate, full = _ConstantLaw([1.0, 0.0, 0.0]), _ConstantLaw([0.0, 2.0, 0.0])
+    switch = ModeSwitchController(rate, full, np.deg2rad(1.0))
+    for k, err_deg in enumerate((5.0, 1.2, 0.9, 2.5, 3.1, 10.0, 0.5)):
+        switch.compute(_state(omega=np.deg2rad([0.1, -err_deg, 0.2])), _ref(), float(k))
+        assert switch.mode == ("rate" if k < 2 else "full_state"), (k, err_deg)
+    assert switch.switch_log == [(2.0, "full_state")]
+    with pytest.raises(ControlLawError, match="return_threshold"):
+        ModeSwitchController(rate, full, np.deg2rad(1.0), one_way=False)
 
 
 def test_mode_switch_metric_norm_versus_max_abs():
@@ -225,7 +239,7 @@ def test_mode_switch_full_state_from_start_and_applied_torque_forwarding():
 def test_mode_switch_thresholds_validated():
     """return_threshold must exceed switch_threshold (hysteresis), both positive."""
     with pytest.raises(ControlLawError, match="return_threshold"):
-        ModeSwitchController(_ConstantLaw([0, 0, 0]), _ConstantLaw([0, 0, 0]), 0.02, 0.01)
+        ModeSwitchController(_ConstantLaw([0, 0, 0]), _ConstantLaw([0, 0, 0]), 0.02, 0.01, one_way=False)
     with pytest.raises(ControlLawError, match="switch_threshold"):
         ModeSwitchController(_ConstantLaw([0, 0, 0]), _ConstantLaw([0, 0, 0]), 0.0, 0.01)
 
@@ -389,7 +403,7 @@ def test_factory_overrides_reach_the_objects():
     ("controller_node", {"torque_limit_nm": -1.0}, "controller_node.torque_limit_nm = -1.0"),
     ("controller_node", {"pd_kp": [1.0, 2.0]}, "controller_node.pd_kp = [1.0, 2.0]"),
     ("controller_node", {"damping_ratio": 0.0}, "controller_node.damping_ratio = 0.0"),
-    ("controller_node", {"switch_threshold_deg_s": 5.0}, "controller_node.return_threshold_deg_s"),
+    ("controller_node", {"switch_threshold_deg_s": 5.0, "mode_switch": "with_return"}, "controller_node.return_threshold_deg_s"),
     ("controller_node", {"control_rate_hz": 300.0}, "controller_node.control_rate_hz = 300.0"),
     ("ffr_plant_node", {"sensor_delay_ticks": 1.5}, "ffr_plant_node.sensor_delay_ticks = 1.5"),
     ("ffr_plant_node", {"sensor_rate_bias_deg_s": [0.1, 0.2]}, "ffr_plant_node.sensor_rate_bias_deg_s = [0.1, 0.2]"),
@@ -465,3 +479,51 @@ def test_factory_accepts_topic_keys_and_refuses_node_only_keys():
     with pytest.raises(ParameterError, match="unknown parameter.*wait_for_subscribers"):
         build_control_system(params)
     build_control_system(params, extra_allowed=("wait_for_subscribers",))
+
+
+# --- laws on the error quaternion -------------------------------------------------------------
+
+def _turned(angle_deg: float, axis=(0.0, 0.0, 1.0), omega=(0.0, 0.0, 0.0)) -> HubState:
+    from ffr.geometry.attitude import quat_from_rotation_vector
+    q = quat_from_rotation_vector(np.deg2rad(angle_deg) * np.asarray(axis, float))
+    return HubState(t=0.0, q_BN=q, omega_BN_B=np.array(omega, float), omega_dot_BN_B=np.zeros(3),
+                    theta_pseudo=np.zeros(3))
+
+
+def test_quaternion_pd_takes_the_shortest_rotation_for_q_and_minus_q():
+    """Body 90 deg about z from the reference (identity): e = 2 vec(q_BR) = (0, 0, 2 sin 45 deg), so
+    PD with kp = (2, 3, 4) commands -(0, 0, 4 sqrt 2) N m; -q (the same attitude) commands the same;
+    350 deg about z is -10 deg, so the torque turns the body back the short way, +4 * 2 sin 5 deg.
+    The pseudo angles (all zero here) play no part. Hand values to HAND."""
+    law = PDController(kp=[2.0, 3.0, 4.0], kd=[1.0, 1.0, 1.0], attitude_error="quaternion")
+    expected = np.array([0.0, 0.0, -4.0 * 2.0 * np.sin(np.pi / 4)])
+    state = _turned(90.0)
+    np.testing.assert_allclose(law.compute(state, _ref(), 0.0), expected, rtol=0, atol=HAND)
+    flipped = HubState(t=0.0, q_BN=-state.q_BN, omega_BN_B=np.zeros(3), omega_dot_BN_B=np.zeros(3),
+                       theta_pseudo=np.zeros(3))
+    np.testing.assert_allclose(law.compute(flipped, _ref(), 0.0), expected, rtol=0, atol=HAND)
+    np.testing.assert_allclose(law.compute(_turned(350.0), _ref(), 0.0),
+                               [0.0, 0.0, 4.0 * 2.0 * np.sin(np.deg2rad(5.0))], rtol=0, atol=HAND)
+    assert np.all(PDController(kp=1.0, kd=1.0).compute(state, _ref(), 0.0) == 0.0)  # pseudo angles: no error
+
+
+def test_quaternion_rate_error_takes_the_reference_rate_in_body_axes():
+    """Body 90 deg about z from R, reference turning at (1, 0, 0) rad/s in R = (0, -1, 0) in B: a body
+    turning at (0, -1, 0) has no rate error, so the rate law (kr = 5) commands nothing and INDI's rate
+    command u2 is exactly the reference rate in body axes plus -K_p e (e about z only)."""
+    state = _turned(90.0, omega=(0.0, -1.0, 0.0))
+    ref = _ref(omega=(1.0, 0.0, 0.0))
+    np.testing.assert_allclose(RateController(5.0, "quaternion").compute(state, ref, 0.0), 0.0, rtol=0, atol=HAND)
+    assert np.abs(RateController(5.0).compute(state, ref, 0.0)).max() == pytest.approx(5.0)  # the paper's form
+    indi = INDIController(kp=2.0, kd=3.0, model_inertia=J_TEST, attitude_error="quaternion")
+    np.testing.assert_allclose(indi.rate_command(state, ref), [0.0, -1.0, -2.0 * 2.0 * np.sin(np.pi / 4)],
+                               rtol=0, atol=HAND)
+
+
+def test_attitude_error_forms_agree_with_the_schema():
+    """The laws' forms are the schema's choices (one list for the file and the code)."""
+    from ffr.gnc.laws.pd import ATTITUDE_ERRORS
+    from ffr.schema.scenario import CONTROLLER_SECTION
+    assert set(ATTITUDE_ERRORS) == set(CONTROLLER_SECTION["attitude_error"].choices)
+    with pytest.raises(ControlLawError, match="attitude_error"):
+        PDController(kp=1.0, kd=1.0, attitude_error="mrp")
