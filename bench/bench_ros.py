@@ -18,7 +18,13 @@ private domain of this host), and writes bench/out/ros.json:
 - the platform's own floor: how late a 1 kHz loop that does nothing wakes up on this machine
   under the same scheduling (bench/timer_jitter.py, 120 s; ``--quick``: 10 s).
 
-Usage: python bench/bench_ros.py [--quick]
+- with ``--flight-computer``, only the real-time case once more, side by side: our controller and
+  then a flight computer on Eclipse Cyclone DDS without ROS (test/ros_helpers/cyclone_rate_damper.py,
+  ``--no-controller``; under SCHED_FIFO too where permitted), each ``--fc-duration`` s (default
+  60), latency median and p99 and deadline misses of both, with the load average before and after
+  each; written into bench/out/ros.json under ``realtime_flight_computer`` (the other figures kept).
+
+Usage: python bench/bench_ros.py [--quick] | --flight-computer [--fc-duration S]
 """
 from __future__ import annotations
 
@@ -135,6 +141,67 @@ def realtime_case(duration: float, folder: Path, fifo: bool) -> dict:
     }
 
 
+CYCLONE_FC = REPO / 'test' / 'ros_helpers' / 'cyclone_rate_damper.py'
+CYCLONE_CONFIG = REPO / 'config' / 'cyclonedds' / 'localhost.xml'
+
+
+def realtime_flight_computer_case(duration: float, folder: Path, fifo: bool, computer: str) -> dict:
+    """Real time on the chaser, commanded by our controller_node or by the Cyclone DDS flight computer."""
+    name = f'rt_{computer}_{"fifo" if fifo else "normal"}'
+    domain = domain_id_for(f'bench_{name}')
+    params = scenario_copy(CHASER, folder, domain, duration_s=duration)
+    extra = ('--rt-priority', str(RT_PRIORITY)) if fifo else ()
+    load_before = os.getloadavg()
+    fc = None
+    if computer == 'cyclone':
+        env = ros_environment(domain)
+        env['CYCLONEDDS_URI'] = CYCLONE_CONFIG.as_uri()
+        prefix = ['chrt', '-f', str(RT_PRIORITY)] if fifo else []
+        # limit 50 N m and gain 500 N m s/rad: rate damping, the same work per tick as a law
+        fc = subprocess.Popen([*prefix, sys.executable, str(CYCLONE_FC), '--domain', str(domain)], env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        extra += ('--no-controller',)
+    try:
+        ros = ros_run(params, folder / name, '--mode', 'realtime', *extra)
+    finally:
+        if fc is not None:
+            fc.terminate()
+            fc.wait(timeout=20)
+    report = ros['report']
+    return {
+        'commanded_by': 'controller_node (ours, rclpy, Fast DDS)' if computer == 'ours' else
+                        'Cyclone DDS flight computer without ROS (cyclonedds 11.0.1, XCDR1, rate damping)',
+        'scheduling': f'SCHED_FIFO {RT_PRIORITY} (plant, guidance, controller or flight computer)' if fifo
+                      else 'normal',
+        'sim_time_s': float(report['sim_time_s']),
+        'command_latency_ms': report['command_latency'],
+        'ticks_published': report['ticks_published'],
+        'ticks_commanded': report['ticks_commanded'],
+        'deadline_misses': report['deadline_misses'],
+        'step_overruns': report['step_overruns'],
+        'rejected_commands': report['rejected_commands'],
+        'load_average_before': load_before,
+        'load_average_after': os.getloadavg(),
+    }
+
+
+def flight_computer_benchmark(duration: float) -> dict:
+    """Our controller and the Cyclone flight computer in real time, alternated in one session."""
+    fifo = fifo_permitted()
+    result: dict = {'measured_utc': time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime()), 'duration_s': duration,
+                    'cpu_count': os.cpu_count(), 'load_average_at_start': os.getloadavg(), 'cases': {}}
+    with tempfile.TemporaryDirectory(prefix='bench_ros_fc_') as tmp:
+        folder = Path(tmp)
+        ros_run(scenario_copy(CHASER, folder, domain_id_for('bench_warmup'), duration_s=1.0), folder / 'warmup')
+        for scheduling in ((True, False) if fifo else (False,)):
+            for computer in ('ours', 'cyclone'):
+                key = f'{computer}_{"fifo" if scheduling else "normal"}'
+                result['cases'][key] = realtime_flight_computer_case(duration, folder, scheduling, computer)
+                print(key, json.dumps(result['cases'][key], indent=2), flush=True)
+    result['load_average_at_end'] = os.getloadavg()
+    return result
+
+
 def timer_jitter(seconds: float, fifo: bool) -> dict:
     """bench/timer_jitter.py under the given scheduling: the platform's own wake-up lateness."""
     prefix = ['chrt', '-f', str(RT_PRIORITY)] if fifo else []
@@ -149,9 +216,18 @@ def timer_jitter(seconds: float, fifo: bool) -> dict:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--quick', action='store_true', help='30 s of real time instead of 600 s')
+    parser.add_argument('--flight-computer', action='store_true',
+                        help='only real time: our controller beside a Cyclone DDS flight computer')
+    parser.add_argument('--fc-duration', type=float, default=60.0, help='s of real time per case (default 60)')
     args = parser.parse_args()
     out_dir = HERE / 'out'
     out_dir.mkdir(exist_ok=True)
+    if args.flight_computer:
+        path = out_dir / 'ros.json'
+        previous = json.loads(path.read_text()) if path.is_file() else {}
+        previous['realtime_flight_computer'] = flight_computer_benchmark(args.fc_duration)
+        path.write_text(json.dumps(previous, indent=2) + '\n')
+        return 0
     # Other work on the machine slows every process of the graph: record how busy it was.
     result: dict = {'quick': args.quick, 'cpu_count': os.cpu_count(), 'load_average_at_start': os.getloadavg()}
     with tempfile.TemporaryDirectory(prefix='bench_ros_') as tmp:

@@ -102,7 +102,7 @@ def test_bag_holds_every_topic_once_per_tick_without_gaps(runs):
         assert counts == {topic: TICKS for topic in TOPICS}
         stamps: dict[str, list[int]] = {}
         ticks: dict[str, list[int]] = {}
-        for message in reader.messages():
+        for message in reader.messages(list(TOPICS)):
             msg = message.message
             stamp = msg.clock if message.topic == '/clock' else msg.header.stamp
             stamps.setdefault(message.topic, []).append(stamp.sec * 1_000_000_000 + stamp.nanosec)

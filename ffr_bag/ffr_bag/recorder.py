@@ -45,7 +45,7 @@ from rosbags.typesys.base import Nodetype
 
 from ffr_bag.bag_io import MessageTypeError, bench_typestore, ensure_msgtype
 from ffr_ros.node_process import StopFlag, run_node_process
-from ffr_ros.qos import recorder_reader_qos
+from ffr_ros.qos import EitherReliability, is_torque_topic
 
 if TYPE_CHECKING:
     from rosbags.interfaces import Connection
@@ -252,8 +252,12 @@ class RecorderNode(Node):
         def on_message(raw: bytes) -> None:
             self._record(recording, raw)
 
-        recording.subscription = self.create_subscription(
-            msg_class, recording.topic, on_message, recorder_reader_qos(recording.topic, self._qos), raw=True)
+        if is_torque_topic(recording.topic):  # reliable or best-effort writers (ffr_ros.qos)
+            recording.subscription = EitherReliability(self, msg_class, recording.topic, on_message,
+                                                       self._qos.depth).subscription
+        else:
+            recording.subscription = self.create_subscription(msg_class, recording.topic, on_message, self._qos,
+                                                              raw=True)
         self.get_logger().info(f'subscribed to {recording.topic} [{recording.msgtype}]')
 
     def _record(self, recording: TopicRecording, raw: bytes) -> None:

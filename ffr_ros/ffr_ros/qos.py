@@ -49,17 +49,46 @@ def torque_reader_qos(depth: int, reliability: str) -> QoSProfile:
                       durability=DurabilityPolicy.VOLATILE)
 
 
-def recorder_reader_qos(topic: str, default: QoSProfile) -> QoSProfile:
-    """QoS of the recorder's reader of `topic`: ``default`` (reliable), best effort for the torque.
+class EitherReliability:
+    """Two readers of one topic, reliable and best effort, delivering each sample once.
 
-    The torque may come from a best-effort flight computer, whose writer a reliable reader never
-    matches (the bag would miss every command and the recorder would never report ready). What
-    the plant applied is recorded reliably on plant/applied_torque whatever the writer's QoS.
+    For a recorder of controller/torque, whose writer may be either kind: a reliable reader never
+    matches a best-effort writer, and a best-effort reader loses samples of a reliable writer
+    under load (measured: 4 of 301 torques missing from a bag on the loaded machine). Both
+    readers match a reliable writer, so its samples come twice: the second copy of the same bytes
+    is dropped (a sample's bytes carry its stamp, so two samples of one tick are alike only if
+    they are the same). ``subscription`` is the best-effort reader, which matches every writer.
     """
-    if ('/' + topic.lstrip('/')).endswith('/' + TORQUE_TOPIC):
-        return QoSProfile(history=default.history, depth=default.depth, reliability=ReliabilityPolicy.BEST_EFFORT,
-                          durability=default.durability)
-    return default
+
+    #: Samples remembered for the duplicate check: a second of torques at 1 kHz and more.
+    REMEMBERED = 4096
+
+    def __init__(self, node, msg_type, topic: str, callback, depth: int) -> None:
+        from collections import OrderedDict
+
+        self._callback = callback
+        self._seen: OrderedDict[bytes, None] = OrderedDict()
+        base = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth), durability=DurabilityPolicy.VOLATILE,
+                          reliability=ReliabilityPolicy.RELIABLE)
+        best_effort = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth),
+                                 durability=DurabilityPolicy.VOLATILE, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.reliable = node.create_subscription(msg_type, topic, self._on_sample, base, raw=True)
+        self.subscription = node.create_subscription(msg_type, topic, self._on_sample, best_effort, raw=True)
+
+    def _on_sample(self, data: bytes) -> None:
+        key = bytes(data)
+        if key in self._seen:
+            del self._seen[key]  # its second copy: forget it, a later equal sample is new
+            return
+        self._seen[key] = None
+        if len(self._seen) > self.REMEMBERED:
+            self._seen.popitem(last=False)
+        self._callback(data)
+
+
+def is_torque_topic(topic: str) -> bool:
+    """True for controller/torque, in any namespace."""
+    return ('/' + topic.lstrip('/')).endswith('/' + TORQUE_TOPIC)
 
 
 # The plant's watch for foreign writers on its own topics (ffr_ros.intruders): a reader that
