@@ -851,6 +851,9 @@ def run_plant(node: PlantNode, executor: EventsExecutor, stop: StopFlag) -> int:
         else:
             node.run_realtime(executor, stop)
     node.report.wall_time_s = time.monotonic() - wall_start
+    # after the loop no command is of use: none is judged or counted (the real-time loop ends
+    # on the last tick's state, whose torque arrives during the linger)
+    node.window = None
     if node.report.outcome.startswith(INTRUDER_OUTCOME):
         node.name_late_intruders(executor)
         if node.report.intruders:  # the outcome names the first intruder as the graph names it now
