@@ -62,7 +62,7 @@ from rosbags.typesys.base import Nodetype
 from ffr.bagfile.mcap_bag import BagWriter
 from ffr_bag.bag_io import MessageTypeError, bench_typestore, ensure_msgtype
 from ffr_ros.node_process import StopFlag, run_node_process
-from ffr_ros.qos import recorder_reader_qos
+from ffr_ros.qos import EitherReliability, is_torque_topic
 
 if TYPE_CHECKING:
     from rclpy.qos import QoSProfile as _QoS
@@ -340,9 +340,13 @@ class RecorderNode(Node):
             self.get_logger().error(f'{recording.topic}: the middleware lost {recording.lost} messages so far '
                                     '(the recorder fell behind)', throttle_duration_sec=1.0)
 
-        recording.subscription = self.create_subscription(
-            msg_class, recording.topic, on_message, recorder_reader_qos(recording.topic, self._qos), raw=True,
-            event_callbacks=SubscriptionEventCallbacks(message_lost=on_lost))
+        if is_torque_topic(recording.topic):  # reliable or best-effort writers (ffr_ros.qos)
+            recording.subscription = EitherReliability(self, msg_class, recording.topic, on_message,
+                                                       self._qos.depth).subscription
+        else:
+            recording.subscription = self.create_subscription(
+                msg_class, recording.topic, on_message, self._qos, raw=True,
+                event_callbacks=SubscriptionEventCallbacks(message_lost=on_lost))
         self.get_logger().info(f'subscribed to {recording.topic} [{recording.msgtype}]')
 
     def _open_channel(self, recording: TopicRecording) -> int:
