@@ -130,13 +130,13 @@ trap 'on_signal TERM' TERM
 cleanup() { for name in "${!PIDS[@]}"; do stop_process "$name"; done; }
 trap cleanup EXIT
 
-TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, guidance/reference, controller/torque, controller/status, plant/true_state]"
-TYPES="[rosgraph_msgs/msg/Clock, ffr_msgs/msg/PlantState, sensor_msgs/msg/Imu, ffr_msgs/msg/Energy, ffr_msgs/msg/PanelStates, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/Reference, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/ControllerStatus, ffr_msgs/msg/PlantState]"
+TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, guidance/reference, controller/torque, controller/status, plant/true_state, plant/markers]"
+TYPES="[rosgraph_msgs/msg/Clock, ffr_msgs/msg/PlantState, sensor_msgs/msg/Imu, ffr_msgs/msg/Energy, ffr_msgs/msg/PanelStates, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/Reference, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/ControllerStatus, ffr_msgs/msg/PlantState, visualization_msgs/msg/MarkerArray]"
 # The recorder writes READY once each topic has a matched publisher; the plant starts tick 0 only
 # then, so nothing published by any node (ours or a flight computer) is missed by the bag.
 # plant/true_state has a publisher only when the file's sensor model is not ideal (plant/state
 # is then the measurement); with ideal sensors nobody publishes it, so it is not waited for.
-READY_TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, guidance/reference, controller/torque$([ "$CONTROLLER" = 1 ] && echo ', controller/status')$([ "$FFR_SENSOR_IDEAL" = true ] || echo ', plant/true_state')]"
+READY_TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, plant/markers, guidance/reference, controller/torque$([ "$CONTROLLER" = 1 ] && echo ', controller/status')$([ "$FFR_SENSOR_IDEAL" = true ] || echo ', plant/true_state')]"
 READY="$OUT/logs/recorder.ready"
 SUBSCRIBERS=1  # guidance_node on plant/state
 PLANT_WAIT=()
@@ -164,7 +164,7 @@ fi
 start plant "${LOOP_PREFIX[@]}" "$VENV/bin/ffr_plant_node" --ros-args --params-file "$RUN_PARAMS" \
   -p "control_rate_hz:=$FFR_CONTROL_RATE_HZ" -p "report_path:=$OUT/plant_report.json" \
   -p "wait_for_subscribers:=$SUBSCRIBERS" -p wait_for_torque_publishers:=1 \
-  -p "startup_timeout_s:=$STARTUP_TIMEOUT" "${PLANT_WAIT[@]}"
+  -p "startup_timeout_s:=$STARTUP_TIMEOUT" -p "marker_torque_scale_nm:=$FFR_TORQUE_LIMIT_NM" "${PLANT_WAIT[@]}"
 
 echo "run_scenario.sh: $NAME, $FFR_MODE, ${FFR_DURATION_S} s, ROS_DOMAIN_ID=$ROS_DOMAIN_ID" \
   "($ROS_AUTOMATIC_DISCOVERY_RANGE discovery)$([ "$CONTROLLER" = 1 ] || echo ', no controller: waiting for controller/torque from outside')"

@@ -82,6 +82,8 @@ def check(params_path: Path) -> dict[str, Any]:
         'FFR_BAG_DIR': config.ros['bag_dir'],
         # false: the plant publishes plant/true_state (the sensor model alters plant/state)
         'FFR_SENSOR_IDEAL': 'true' if scenario.control.sensor.is_ideal else 'false',
+        # the torque the 3D markers draw as a full-length arrow: the controller's largest axis limit
+        'FFR_TORQUE_LIMIT_NM': repr(float(np.max(np.asarray(scenario.control.saturation.limit, dtype=float)))),
     }
 
 

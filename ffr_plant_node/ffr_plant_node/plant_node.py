@@ -58,6 +58,7 @@ from ffr.schema.scenario import PLANT_SECTION
 from ffr_msgs.msg import Energy, PanelStates, PlantState
 from ffr_plant_node.torque_check import FUTURE, MALFORMED, STALE, TorqueVerdict, check_torque
 from ffr_ros import stamps, topics, wire
+from ffr_ros.markers import PlantMarkers
 from ffr_ros.node_parameters import (
     NodeParameterError,
     check,
@@ -210,6 +211,8 @@ class PlantNode(Node):
         self.report = RunReport(self.mode, self.fault_policy, self.control_dt)
         self.applied = np.zeros(3)
         self.lost = False
+        # 3D markers on plant/markers (ffr_ros.markers): one call per tick, after the loop inputs
+        self.markers = PlantMarkers(self, self.plant, values, self.control_dt, qos, lambda: self.applied)
         self.published_wall: dict[int, float] = {}
         self.get_logger().info(
             f'{self.mode} run of {self.config.duration_s:g} s: {self.n_ticks} control ticks of '
@@ -348,6 +351,7 @@ class PlantNode(Node):
         finally:
             for t_ns in unpublished_applied:
                 self.publish_applied(t_ns)
+            self.markers.finish()
 
     def _lockstep_ticks(self, executor: EventsExecutor, stop: StopFlag, unpublished_applied: list[int]) -> None:
         state = self.plant.hub_state()
@@ -359,6 +363,7 @@ class PlantNode(Node):
             clock = time.perf_counter()
             _, records = self.publish_loop_inputs(k, t_ns, state)
             self.publish_records(records)
+            self.markers.tick(k, t_ns)
             while unpublished_applied:
                 self.publish_applied(unpublished_applied.pop())
             published = time.perf_counter()
@@ -409,6 +414,7 @@ class PlantNode(Node):
                     if len(self.report.missed_ticks) < MISSED_TICKS_KEPT:
                         self.report.missed_ticks.append(k - 1)
                 omega, records = self.publish_loop_inputs(k, self.tick_ns(k))
+                self.markers.tick(k, self.tick_ns(k))
                 self.report.sim_time_s = (now_ns - self.t0_ns) / stamps.NS_PER_S
                 if self.diverged(omega) or j == total_steps or self.steps_per_tick == 1:
                     self.publish_records(records)
@@ -432,6 +438,7 @@ class PlantNode(Node):
             if time.monotonic() - deadline > dt:
                 self.report.step_overruns += 1
             self.plant.advance(self.applied, dt)
+        self.markers.finish()
         self.report.outcome = 'completed'
 
     def _take_latest(self, now_ns: int, answered: set[int]) -> None:
@@ -481,7 +488,8 @@ class PlantNode(Node):
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
-        publishers = (self.clock_pub, self.state_pub, self.imu_pub, self.energy_pub, self.panels_pub, self.applied_pub)
+        publishers = (self.clock_pub, self.state_pub, self.imu_pub, self.energy_pub, self.panels_pub, self.applied_pub,
+                      self.markers.publisher)
         if self.true_state_pub is not None:
             publishers += (self.true_state_pub,)
         if not wait_for_acks(publishers, ACK_TIMEOUT_S):

@@ -20,6 +20,8 @@ APPLIED_TORQUE_TOPIC = 'plant/applied_torque'
 REFERENCE_TOPIC = 'guidance/reference'
 TORQUE_TOPIC = 'controller/torque'
 STATUS_TOPIC = 'controller/status'
+# 3D scene of the spacecraft (ffr_ros.markers), for Foxglove / RViz
+MARKERS_TOPIC = 'plant/markers'
 
 # Topic -> message type, as the recorder and the bag name them.
 TOPIC_TYPES: dict[str, str] = {
@@ -33,6 +35,7 @@ TOPIC_TYPES: dict[str, str] = {
     REFERENCE_TOPIC: 'ffr_msgs/msg/Reference',
     TORQUE_TOPIC: 'geometry_msgs/msg/Vector3Stamped',
     STATUS_TOPIC: 'ffr_msgs/msg/ControllerStatus',
+    MARKERS_TOPIC: 'visualization_msgs/msg/MarkerArray',
 }
 
 # Frame ids: REP-103 body frame of the hub, and the inertial frame N.

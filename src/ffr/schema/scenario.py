@@ -144,6 +144,15 @@ PLANT_SECTION = Section(PLANT_NODE, (
             "the ports of 215-232 allow only a few participants"),
     Key("record_bag", "bool", "whether run_scenario.sh records a bag", default=True),
     Key("bag_dir", "path", "folder of the bag (empty: next to the run output)", default=""),
+    # the 3D markers on plant/markers (ffr.report.markers, ffr_ros.markers)
+    Key("marker_rate_hz", "float", "rate of the 3D markers (plant/markers), in simulated time", "Hz", default=20.0,
+        low=0.0, high=1000.0, low_open=True, why="never faster than the control loop: the plant sends them "
+        "at most once per control tick"),
+    Key("marker_deflection_scale", "float", "3D markers: exaggeration of the appendages' elastic deflection "
+        "(shown in the marker text; the true-scale strip is drawn too)", default=10.0, low=1.0, high=1e6),
+    Key("marker_torque_scale_nm", "float", "3D markers: torque drawn as the full length of the torque arrow "
+        "(run_scenario.sh sets the controller's torque limit)", "N m", default=50.0, low=0.0, high=1e6,
+        low_open=True),
     *SENSOR_KEYS,
     QOS_DEPTH,
     USE_SIM_TIME,

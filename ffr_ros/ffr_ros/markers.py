@@ -1,0 +1,158 @@
+"""3D markers of the spacecraft (visualization_msgs/MarkerArray on ``plant/markers``).
+
+The scene itself (hub box and axes, reference ghost axes, torque arrow, the appendages through
+their nodes at true and exaggerated scale) is computed by ``ffr.report.markers``; this module
+turns it into messages and publishes it from the plant at ``marker_rate_hz`` of simulated time.
+
+``PlantMarkers`` is what the plant node holds: it subscribes (raw) to ``guidance/reference`` for
+the reference attitude, and at each control tick ``tick(k, t_ns)`` is called once, after the
+tick's loop inputs are out (so the markers are built while guidance and controller compute).
+The markers of a marker tick k are sent at the next tick, when the torque the plant applied from
+t_k on is known, stamped t_k; ``finish()`` sends the last one. Standard types only, so Foxglove
+and RViz draw them without custom definitions; every marker is in the inertial frame.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Callable, Iterable
+
+import numpy as np
+from builtin_interfaces.msg import Duration, Time
+from geometry_msgs.msg import Point
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker as MarkerMsg
+from visualization_msgs.msg import MarkerArray
+
+from ffr.report import markers as scene_markers
+from ffr_ros import topics, wire
+
+if TYPE_CHECKING:
+    from rclpy.node import Node
+
+MARKERS_TOPIC = topics.MARKERS_TOPIC
+MARKER_TYPE = 'visualization_msgs/msg/MarkerArray'
+
+_KINDS = {
+    scene_markers.CUBE: MarkerMsg.CUBE,
+    scene_markers.ARROW: MarkerMsg.ARROW,
+    scene_markers.LINE_STRIP: MarkerMsg.LINE_STRIP,
+    scene_markers.LINE_LIST: MarkerMsg.LINE_LIST,
+    scene_markers.TEXT: MarkerMsg.TEXT_VIEW_FACING,
+}
+
+
+def _point(p: np.ndarray) -> Point:
+    return Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
+
+
+def _colour(c: Iterable[float]) -> ColorRGBA:
+    r, g, b, a = (float(v) for v in c)
+    return ColorRGBA(r=r, g=g, b=b, a=a)
+
+
+def marker_message(marker: scene_markers.Marker, t_ns: int, frame_id: str) -> MarkerMsg:
+    """One ``visualization_msgs/Marker`` (action ADD, no lifetime: it stays until replaced)."""
+    msg = MarkerMsg()
+    sec, nanosec = divmod(int(t_ns), 1_000_000_000)
+    msg.header.stamp = Time(sec=sec, nanosec=nanosec)
+    msg.header.frame_id = frame_id
+    msg.ns = marker.ns
+    msg.id = int(marker.id)
+    msg.type = _KINDS[marker.kind]
+    msg.action = MarkerMsg.ADD
+    p, q = marker.position, marker.orientation
+    msg.pose.position = _point(p)
+    msg.pose.orientation.x, msg.pose.orientation.y = float(q[0]), float(q[1])
+    msg.pose.orientation.z, msg.pose.orientation.w = float(q[2]), float(q[3])
+    msg.scale.x, msg.scale.y, msg.scale.z = (float(v) for v in marker.scale)
+    msg.color = _colour(marker.color)
+    msg.lifetime = Duration(sec=0, nanosec=0)
+    msg.frame_locked = False
+    msg.points = [_point(p) for p in marker.points]
+    msg.colors = [_colour(c) for c in marker.colors]
+    msg.text = marker.text
+    return msg
+
+
+def marker_array(markers: Iterable[scene_markers.Marker], t_ns: int,
+                 frame_id: str = topics.INERTIAL_FRAME_ID) -> MarkerArray:
+    """The scene of one instant as a ``visualization_msgs/MarkerArray`` stamped ``t_ns``."""
+    return MarkerArray(markers=[marker_message(m, t_ns, frame_id) for m in markers])
+
+
+def marker_period_ticks(rate_hz: float, control_dt: float) -> int:
+    """Control ticks between two marker publications (at least 1: never faster than the loop)."""
+    return max(1, int(round(1.0 / (float(rate_hz) * float(control_dt)))))
+
+
+class PlantMarkers:
+    """The plant node's marker publisher (see the module docstring)."""
+
+    def __init__(self, node: Node, plant: Any, values: dict[str, Any], control_dt: float, qos: Any,
+                 applied: Callable[[], np.ndarray]) -> None:
+        self.period = marker_period_ticks(values.get('marker_rate_hz', 20.0), control_dt)
+        self.scene = scene_markers.PlantScene(plant, np.full(3, float(values.get('marker_torque_scale_nm', 50.0))),
+                                              float(values.get('marker_deflection_scale', 10.0)))
+        self.publisher = node.create_publisher(MarkerArray, values.get('markers_topic', MARKERS_TOPIC), qos)
+        self.applied = applied
+        self.references: dict[int, np.ndarray] = {}
+        self.pending: tuple[int, int] | None = None
+        self._capture: tuple = ()
+        self.published = 0
+        node.create_subscription(_reference_class(), values.get('reference_topic', topics.REFERENCE_TOPIC),
+                                 self._on_reference, qos, raw=True)
+
+    def _on_reference(self, data: bytes) -> None:
+        try:
+            ref = wire.decode_reference(data)
+        except wire.WireFormatError:
+            return
+        self.references[int(ref.tick)] = ref.q_RN
+
+    def _reference(self, k: int) -> np.ndarray | None:
+        """q_RN of tick k, else of the latest earlier tick received (None before any)."""
+        if k in self.references:
+            return self.references[k]
+        earlier = [j for j in self.references if j <= k]
+        return self.references[max(earlier)] if earlier else None
+
+    def tick(self, k: int, t_ns: int) -> None:
+        """Called once per control tick k: send the pending markers, capture tick k's if it is due."""
+        self._send_pending()
+        if k % self.period == 0:
+            self.pending = (k, t_ns)
+            # geometry of tick k now (the plant is at t_k); reference and torque added when sent
+            self._capture = self._capture_geometry()
+
+    def _capture_geometry(self) -> tuple:
+        s = self.scene
+        state = s.plant.hub_state()
+        panels, scaled, half = {}, {}, 1.0
+        if s.geometry is not None:
+            panels = s.geometry.node_positions()
+            scaled = s.geometry.node_positions(s.deflection_scale)
+            half = s.geometry.hub_half_size
+        return state.t, s.hub_position(), state.q_BN.copy(), panels, scaled, s.plant.panel_tips(), half
+
+    def _send_pending(self) -> None:
+        if self.pending is None:
+            return
+        k, t_ns = self.pending
+        t, hub, q_BN, panels, scaled, tips, half = self._capture
+        markers = scene_markers.scene(t, hub, q_BN, self._reference(k), self.applied(), self.scene.torque_limit,
+                                      panels, scaled, tips, self.scene.deflection_scale, half)
+        self.publisher.publish(marker_array(markers, t_ns))
+        self.published += 1
+        self.pending = None
+        # references of ticks long past are not needed again
+        for j in [j for j in self.references if j < k]:
+            del self.references[j]
+
+    def finish(self) -> None:
+        """Send the last captured markers (the run's last tick has no next tick)."""
+        self._send_pending()
+
+
+def _reference_class() -> type:
+    from ffr_msgs.msg import Reference
+
+    return Reference
