@@ -265,6 +265,27 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     return result if isinstance(result, int) and not isinstance(result, bool) else EXIT_OK
 
 
+def cmd_bag(args: argparse.Namespace) -> int:
+    """``ffr-sim bag markers BAG``: handed to the bag tools of the ROS package ffr_bag (not imported
+    by the library itself: it needs rclpy and the message packages)."""
+    if args.bag_command != "markers":
+        raise CliError(f"bag {args.bag_command!r} is not a bag command; allowed: markers")
+    tool = _import_optional("ffr_bag.bag_markers", "bag markers")
+    return int(tool.main(list(args.bag_args)))
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from ffr.report.html_report import write_report
+
+    run_dir = Path(args.run_dir)
+    if not (run_dir / "timeseries.npz").is_file() or not (run_dir / "summary.json").is_file():
+        raise CliError(f"run folder {str(run_dir)!r} has no timeseries.npz and summary.json (made by "
+                       "ffr-sim run or scripts/run_scenario.sh)")
+    path = write_report(run_dir, Path(args.out) if args.out else None)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
+    return EXIT_OK
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     from ffr.models.model_file import available_models, models_dir
 
@@ -328,6 +349,17 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("campaign_args", nargs=argparse.REMAINDER)
     sp.set_defaults(func=cmd_campaign)
 
+    sp = sub.add_parser("report", help="write report.html (one self-contained page) of a run folder")
+    sp.add_argument("run_dir", metavar="RUN_DIR", help="a folder made by ffr-sim run or scripts/run_scenario.sh")
+    sp.add_argument("--out", metavar="FILE", help="the HTML file (default RUN_DIR/report.html)")
+    sp.set_defaults(func=cmd_report)
+
+    sp = sub.add_parser("bag", help="bag tools: 'bag markers BAG' adds the 3D markers to an old bag (ffr_bag)",
+                        add_help=False)
+    sp.add_argument("bag_command", metavar="markers")
+    sp.add_argument("bag_args", nargs=argparse.REMAINDER)
+    sp.set_defaults(func=cmd_bag)
+
     sp = sub.add_parser("list", help="list the built-in models")
     sp.set_defaults(func=cmd_list)
     return p
@@ -366,7 +398,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["campaign"]:
+    if argv[:1] == ["bag"] and len(argv) >= 2 and not argv[1].startswith("-"):
+        # everything after 'bag markers' belongs to the bag tool (its own --help and options)
+        args = argparse.Namespace(func=cmd_bag, bag_command=argv[1], bag_args=argv[2:])
+    elif argv[:1] == ["campaign"]:
         # everything after 'campaign' belongs to ffr.loop.campaign, options included (argparse's
         # REMAINDER would refuse a leading option here)
         args = argparse.Namespace(func=cmd_campaign, campaign_args=argv[1:])
