@@ -103,7 +103,13 @@ def starts_with_stamp(typestore: Typestore, msgtype: str) -> bool:
     return bool(fields) and fields[0][1] in _LEADING_STAMP_TYPES
 
 
-def leading_stamp_ns(raw: bytes) -> int:
+# Array types whose elements start with a std_msgs/Header: the stamp of the first element (after
+# the uint32 element count) stamps the message, so that plant/markers sits on the bag's sim-time
+# axis with the other topics (Foxglove plays a bag by these timestamps).
+_FIRST_ELEMENT_STAMP_TYPES = {'visualization_msgs/msg/MarkerArray': 4}
+
+
+def leading_stamp_ns(raw: bytes, offset: int = 0) -> int:
     """Return the leading stamp in ns from the CDR bytes of a message for which
     `starts_with_stamp` holds.
 
@@ -111,7 +117,7 @@ def leading_stamp_ns(raw: bytes) -> int:
     is 4-byte aligned there, in the byte order the encapsulation header names.
     """
     order = '<' if raw[1] & 1 else '>'
-    sec, nanosec = struct.unpack_from(f'{order}iI', raw, _CDR_HEADER_BYTES)
+    sec, nanosec = struct.unpack_from(f'{order}iI', raw, _CDR_HEADER_BYTES + offset)
     return sec * 1_000_000_000 + nanosec
 
 
@@ -123,6 +129,7 @@ class TopicRecording:
     msgtype: str | None
     connection: Connection | None = None
     stamp_from_message: bool = False
+    stamp_offset: int = 0  # bytes between the encapsulation header and the stamp
     count: int = 0
     refused: bool = False  # its type could not be used: not recorded, logged once
     last_timestamp_ns: int = 0
@@ -245,7 +252,9 @@ class RecorderNode(Node):
         recording.connection = self._bag.add_topic(recording.topic, recording.msgtype)
         recording.stamp_from_message = (
             self._timestamp_source == 'header'
-            and starts_with_stamp(self._typestore, recording.msgtype))
+            and (starts_with_stamp(self._typestore, recording.msgtype)
+                 or recording.msgtype in _FIRST_ELEMENT_STAMP_TYPES))
+        recording.stamp_offset = _FIRST_ELEMENT_STAMP_TYPES.get(recording.msgtype, 0)
         msg_class = _import_message_class(recording.msgtype)
 
         def on_message(raw: bytes) -> None:
@@ -258,7 +267,7 @@ class RecorderNode(Node):
     def _record(self, recording: TopicRecording, raw: bytes) -> None:
         if recording.stamp_from_message:
             try:
-                timestamp = leading_stamp_ns(raw)
+                timestamp = leading_stamp_ns(raw, recording.stamp_offset)
             except (struct.error, IndexError):
                 # Bytes too short for a stamp (a faulty publisher): recorded all the same, at the
                 # topic's last timestamp so that the bag stays in order.
