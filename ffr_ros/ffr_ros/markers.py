@@ -7,8 +7,10 @@ turns it into messages and publishes it from the plant at ``marker_rate_hz`` of 
 ``PlantMarkers`` is what the plant node holds: it subscribes (raw) to ``guidance/reference`` for
 the reference attitude, and at each control tick ``tick(k, t_ns)`` is called once, after the
 tick's loop inputs are out (so the markers are built while guidance and controller compute).
-The markers of a marker tick k are sent at the next tick, when the torque the plant applied from
-t_k on is known, stamped t_k; ``finish()`` sends the last one. Standard types only, so Foxglove
+The markers of a marker tick k are sent stamped t_k once the torque the plant applied from t_k on
+is known (the next tick) and the reference of tick k has been received (at most
+``REFERENCE_WAIT_TICKS`` later: the same reference whatever the executor's order, so a lock-step
+bag stays the same bag); ``finish()`` sends the rest. Standard types only, so Foxglove
 and RViz draw them without custom definitions; every marker is in the inertial frame.
 """
 from __future__ import annotations
@@ -79,6 +81,12 @@ def marker_array(markers: Iterable[scene_markers.Marker], t_ns: int,
     return MarkerArray(markers=[marker_message(m, t_ns, frame_id) for m in markers])
 
 
+# How many ticks a captured scene waits for its tick's reference (a reference arrives on its own
+# subscription and may be taken a few ticks after the torque it led to); past that the latest
+# earlier reference is drawn.
+REFERENCE_WAIT_TICKS = 20
+
+
 def marker_period_ticks(rate_hz: float, control_dt: float) -> int:
     """Control ticks between two marker publications (at least 1: never faster than the loop)."""
     return max(1, int(round(1.0 / (float(rate_hz) * float(control_dt)))))
@@ -95,8 +103,8 @@ class PlantMarkers:
         self.publisher = node.create_publisher(MarkerArray, values.get('markers_topic', MARKERS_TOPIC), qos)
         self.applied = applied
         self.references: dict[int, np.ndarray] = {}
-        self.pending: tuple[int, int] | None = None
-        self._capture: tuple = ()
+        # [tick, stamp ns, torque held from that tick (None until known), geometry] of captured ticks
+        self.pending: list[list] = []
         self.published = 0
         node.create_subscription(_reference_class(), values.get('reference_topic', topics.REFERENCE_TOPIC),
                                  self._on_reference, qos, raw=True)
@@ -116,12 +124,17 @@ class PlantMarkers:
         return self.references[max(earlier)] if earlier else None
 
     def tick(self, k: int, t_ns: int) -> None:
-        """Called once per control tick k: send the pending markers, capture tick k's if it is due."""
-        self._send_pending()
+        """Called once per control tick k (after its loop inputs are out)."""
+        for entry in self.pending:
+            if entry[2] is None:
+                # the first call after a marker tick: the torque held from that tick on
+                entry[2] = np.array(self.applied(), dtype=float)
+        while self.pending and self.pending[0][2] is not None and (
+                self.pending[0][0] in self.references or k - self.pending[0][0] >= REFERENCE_WAIT_TICKS):
+            self._send(self.pending.pop(0))
         if k % self.period == 0:
-            self.pending = (k, t_ns)
-            # geometry of tick k now (the plant is at t_k); reference and torque added when sent
-            self._capture = self._capture_geometry()
+            # geometry of tick k now (the plant is at t_k); torque and reference are added later
+            self.pending.append([k, t_ns, None, self._capture_geometry()])
 
     def _capture_geometry(self) -> tuple:
         s = self.scene
@@ -133,23 +146,23 @@ class PlantMarkers:
             half = s.geometry.hub_half_size
         return state.t, s.hub_position(), state.q_BN.copy(), panels, scaled, s.plant.panel_tips(), half
 
-    def _send_pending(self) -> None:
-        if self.pending is None:
-            return
-        k, t_ns = self.pending
-        t, hub, q_BN, panels, scaled, tips, half = self._capture
-        markers = scene_markers.scene(t, hub, q_BN, self._reference(k), self.applied(), self.scene.torque_limit,
+    def _send(self, entry: list) -> None:
+        k, t_ns, torque, (t, hub, q_BN, panels, scaled, tips, half) = entry
+        markers = scene_markers.scene(t, hub, q_BN, self._reference(k), torque, self.scene.torque_limit,
                                       panels, scaled, tips, self.scene.deflection_scale, half)
         self.publisher.publish(marker_array(markers, t_ns))
         self.published += 1
-        self.pending = None
-        # references of ticks long past are not needed again
+        # keep tick k's reference and later ones (the fallback of a later tick takes the latest earlier)
         for j in [j for j in self.references if j < k]:
             del self.references[j]
 
     def finish(self) -> None:
-        """Send the last captured markers (the run's last tick has no next tick)."""
-        self._send_pending()
+        """Send the markers still held (the run's last tick has no next tick)."""
+        for entry in self.pending:
+            if entry[2] is None:
+                entry[2] = np.array(self.applied(), dtype=float)
+            self._send(entry)
+        self.pending = []
 
 
 def _reference_class() -> type:
