@@ -59,6 +59,7 @@ from ffr_msgs.msg import Energy, PanelStates, PlantState
 from ffr_plant_node.torque_check import FUTURE, MALFORMED, STALE, TorqueVerdict, check_torque
 from ffr_ros import stamps, topics, wire
 from ffr_ros.markers import PlantMarkers
+from ffr.report.latency import latency_histogram_ms
 from ffr_ros.node_parameters import (
     NodeParameterError,
     check,
@@ -127,6 +128,7 @@ class RunReport:
         if lat.size:
             latency.update(median_ms=float(np.median(lat)), p99_ms=float(np.percentile(lat, 99)),
                            max_ms=float(np.max(lat)), mean_ms=float(np.mean(lat)))
+            latency['histogram'] = latency_histogram_ms(lat)  # for the HTML run report
         return {
             'mode': self.mode, 'fault_policy': self.fault_policy, 'control_dt_s': self.control_dt,
             'outcome': self.outcome, 'ticks_published': self.ticks_published,

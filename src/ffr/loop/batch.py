@@ -319,6 +319,9 @@ def write_outputs(result: RunResult, out_dir: Path, params_path: Path | None = N
 
         limit = np.asarray(result.summary.get("torque_limit_nm", [np.inf] * 3), dtype=float)
         files += plot_run(result.series, out_dir, torque_limit=limit, title=result.summary.get("scenario", ""))
+        from ffr.report.html_report import write_run_page
+
+        files.append(write_run_page(result.series, result.summary, out_dir / "report.html", out_dir).name)
     result.summary["files"] = files
     (out_dir / "summary.json").write_text(json.dumps(json_ready(result.summary), indent=2) + "\n")
     return result.summary

@@ -377,7 +377,10 @@ def write_outputs(results: Sequence[CampaignRun], out_dir: Path, meta: dict[str,
     write_markdown(results, out_dir / "table2.md", meta)
     runs = [r.record() for r in results]
     (out_dir / "runs.json").write_text(json.dumps({"meta": meta, "runs": runs}, indent=2) + "\n")
-    return ["table2.csv", "table2.md", "runs.json"] + write_figure12(results, out_dir)
+    from ffr.report.html_report import write_sweep_pages
+
+    pages = write_sweep_pages(out_dir, [(r.run_id, r.result.series, r.summary) for r in results])
+    return ["table2.csv", "table2.md", "runs.json"] + write_figure12(results, out_dir) + pages
 
 
 def _select(runs: list[RunSpec], only: str | None) -> list[RunSpec]:

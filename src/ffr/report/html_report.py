@@ -23,6 +23,7 @@ What the page holds (each plot's id in brackets; the figures of ``build_figures`
 from __future__ import annotations
 
 import base64
+import functools
 import gzip
 import html
 import json
@@ -407,6 +408,11 @@ def summary_html(summary: dict[str, Any], series: TimeSeries) -> str:
     return "\n".join(out)
 
 
+@functools.lru_cache(maxsize=1)
+def _packed_plotly() -> str:
+    return _packed(plotly_js())
+
+
 def _packed(text: str) -> str:
     return base64.b64encode(gzip.compress(text.encode("utf-8"), compresslevel=9, mtime=0)).decode("ascii")
 
@@ -422,7 +428,7 @@ async function unpack(id) {
 (async function () {
   const status = document.getElementById('status');
   try {
-    (0, eval)(await unpack('plotly-js'));
+    if (!window.Plotly) (0, eval)(await unpack('plotly-js'));
     const figures = JSON.parse(await unpack('figures'));
     for (const fig of figures) {
       await Plotly.newPlot(document.getElementById(fig.id), fig.data, fig.layout,
@@ -450,8 +456,10 @@ table.summary th { background: #f4f4f4; font-weight: 600; }
 """
 
 
-def render_html(title: str, summary: dict[str, Any], series: TimeSeries, figures: list[dict[str, Any]]) -> str:
-    """The page: summary tables, one div per figure, plotly.js and the figures inlined (gzip, base64)."""
+def render_html(title: str, summary: dict[str, Any], series: TimeSeries, figures: list[dict[str, Any]],
+                plotly_src: str | None = None) -> str:
+    """The page: summary tables, one div per figure, plotly.js and the figures inlined (gzip, base64);
+    with ``plotly_src`` plotly.js is loaded from that relative URL instead."""
     divs = []
     for fig in figures:
         divs.append(f"<div class='plot' id='{fig['id']}'></div>")
@@ -464,8 +472,9 @@ def render_html(title: str, summary: dict[str, Any], series: TimeSeries, figures
         f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head><body>\n"
         f"<h1>{html.escape(title)}</h1>\n<p id='status'>Drawing the plots...</p>\n"
         f"{summary_html(summary, series)}\n<h2>Plots</h2>\n" + "\n".join(divs) + "\n"
-        f"<script id='plotly-js' type='application/octet-stream'>{_packed(plotly_js())}</script>\n"
-        f"<script id='figures' type='application/octet-stream'>{_packed(payload)}</script>\n"
+        + (f"<script src='{html.escape(plotly_src)}'></script>\n" if plotly_src else
+           f"<script id='plotly-js' type='application/octet-stream'>{_packed_plotly()}</script>\n")
+        + f"<script id='figures' type='application/octet-stream'>{_packed(payload)}</script>\n"
         f"<script>{_SCRIPT}</script>\n</body></html>\n"
     )
 
@@ -491,19 +500,65 @@ def model_mode_frequencies(run_dir: Path, count: int = 10) -> list[float]:
     return []
 
 
+def write_run_page(series: TimeSeries, summary: dict[str, Any], path: Path, model_dir: Path | None = None,
+                   buckets: int = DEFAULT_BUCKETS, plotly_src: str | None = None,
+                   modes_hz: list[float] | None = None) -> Path:
+    """Write the page of one run to ``path``; returns ``path``.
+
+    The model's mode frequencies come from ``modes_hz`` or the parameter file in ``model_dir``
+    (none when neither is given or the model cannot be built). ``plotly_src``: a relative URL of
+    a plotly.min.js beside the page (the pages of a sweep share one) instead of inlining it.
+    """
+    if modes_hz is None and model_dir is not None:
+        try:
+            modes_hz = model_mode_frequencies(Path(model_dir))
+        except Exception:  # noqa: BLE001 - a report without the mode lines beats no report
+            modes_hz = []
+    figures = build_figures(series, summary, modes_hz or [], buckets)
+    title = f"Run {summary.get('scenario') or Path(path).parent.name}"
+    path = Path(path)
+    path.write_text(render_html(title, summary, series, figures, plotly_src), encoding="utf-8")
+    return path
+
+
 def write_report(run_dir: Path, out: Path | None = None, buckets: int = DEFAULT_BUCKETS) -> Path:
-    """Write ``report.html`` of a run folder (timeseries.npz and summary.json); returns its path."""
+    """``ffr-sim report RUN_DIR``: write ``report.html`` of a run folder (timeseries.npz and
+    summary.json, as ``ffr-sim run`` and run_scenario.sh leave them); returns its path."""
     from ffr.loop.batch import load_timeseries
 
     run_dir = Path(run_dir)
     series = load_timeseries(run_dir / "timeseries.npz")
     summary = json.loads((run_dir / "summary.json").read_text())
-    try:
-        modes = model_mode_frequencies(run_dir)
-    except Exception:  # noqa: BLE001 - a report without the mode lines beats no report
-        modes = []
-    figures = build_figures(series, summary, modes, buckets)
-    title = f"Run {summary.get('scenario') or run_dir.name}"
-    path = Path(out) if out is not None else run_dir / "report.html"
-    path.write_text(render_html(title, summary, series, figures), encoding="utf-8")
-    return path
+    return write_run_page(series, summary, Path(out) if out is not None else run_dir / "report.html", run_dir,
+                          buckets)
+
+
+#: Buckets of the pages of a sweep (one page per run; plotly.js shared): about 0.3 MB a page.
+SWEEP_BUCKETS = 600
+
+
+def write_sweep_pages(out_dir: Path, runs: list[tuple[str, TimeSeries, dict[str, Any]]],
+                      modes_hz: list[float] | None = None, folder: str = "reports") -> list[str]:
+    """One page per run of a sweep in ``out_dir/folder`` and an ``index.html`` linking them.
+
+    ``runs``: (run id, series, summary). The pages share one plotly.min.js in the folder (still no
+    network). Returns the written files relative to ``out_dir``.
+    """
+    folder_path = Path(out_dir) / folder
+    folder_path.mkdir(parents=True, exist_ok=True)
+    (folder_path / "plotly.min.js").write_text(plotly_js(), encoding="utf-8")
+    rows = []
+    for run_id, series, summary in runs:
+        page = write_run_page(series, summary, folder_path / f"{run_id}.html", buckets=SWEEP_BUCKETS,
+                              plotly_src="plotly.min.js", modes_hz=modes_hz or [])
+        settled = summary.get("settled")
+        rows.append(f"<tr><td><a href='{html.escape(page.name)}'>{html.escape(run_id)}</a></td>"
+                    f"<td>{'settled' if settled else 'not settled'}</td><td>{_cell(summary.get('settle_time_s'))}</td>"
+                    f"<td>{_cell(summary.get('peak_torque_nm'))}</td><td>{_cell(summary.get('peak_tip_deflection_m'))}</td>"
+                    f"<td>{_cell(summary.get('note'))}</td></tr>")
+    index = ("<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'><title>Sweep runs</title>"
+             f"<style>{_STYLE}</style></head><body><h1>Runs of the sweep</h1><table class='summary'>"
+             "<tr><th>run (its page)</th><th>result</th><th>settle time [s]</th><th>peak torque [N m]</th>"
+             "<th>peak tip deflection [m]</th><th>note</th></tr>" + "".join(rows) + "</table></body></html>\n")
+    (folder_path / "index.html").write_text(index, encoding="utf-8")
+    return [f"{folder}/index.html"] + [f"{folder}/{run_id}.html" for run_id, _, _ in runs]
