@@ -11,7 +11,7 @@ STAMP := $(VENV)/.core-installed
 export ROS_PYTHON_CHECK_FIELDS := 1
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: all venv run test test-fast docs bench validate clean clean-cache constraints
+.PHONY: all venv run test test-fast docs bench validate clean clean-cache constraints browser
 
 all: venv
 
@@ -32,8 +32,19 @@ run: venv
 
 RUN_COMMAND ?= $(VENV)/bin/ffr-sim validate --plots out/validation --json out/validation/validation.json
 
-test: venv
+test: venv browser
 	$(PY) -m pytest -q test; rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 1; fi; exit $$rc
+
+# The HTML report test opens report.html in Debian's headless chromium, driven by the pinned
+# playwright (never a downloaded browser): installed with apt when missing and this is root (CI);
+# otherwise the test is skipped and says how to install it.
+browser:
+	@command -v chromium >/dev/null || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    echo "installing chromium (apt) for the HTML report test"; \
+	    apt-get install -y -q chromium >/dev/null 2>&1 || { apt-get update -q >/dev/null 2>&1 && \
+	      apt-get install -y -q chromium >/dev/null 2>&1; } || echo "apt-get install chromium failed: the browser test will be skipped"; \
+	  else echo "chromium is missing (as root: apt-get install -y chromium): the browser test will be skipped"; fi; }
 
 # The fast tier: unit tests and physics truths without ROS processes (test/conftest.py), < 1 min.
 test-fast: venv
