@@ -150,7 +150,7 @@ def _layout(title: str, ytitle: str, xtitle: str = "time [s]", log_y: bool = Fal
             "margin": {"l": 70, "r": 20, "t": 50, "b": 45},
             "xaxis": {"title": {"text": xtitle}, "type": "log" if log_x else "linear"},
             "yaxis": {"title": {"text": ytitle}, "type": "log" if log_y else "linear", "exponentformat": "power"},
-            "legend": {"orientation": "h", "y": -0.18}, "shapes": shapes or [], "annotations": notes or [],
+            "legend": {"orientation": "h", "y": -0.22}, "shapes": shapes or [], "annotations": notes or [],
             "hovermode": "x"}
 
 
