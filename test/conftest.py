@@ -16,6 +16,7 @@ ROS_FILES = frozenset({
     "test_bad_input.py", "test_flight_computer.py", "test_nodes_lockstep.py", "test_nodes_realtime.py",
     "test_nodes_sensor.py", "test_nodes_torque_check.py", "test_recorder.py", "test_reference_preview.py",
     "test_replay.py", "test_ros_env.py", "test_wire_format.py", "test_ros_packages.py", "test_node_parameters.py", "test_own_spacecraft.py", "test_shipped_example.py", "test_script_killed.py",
+    "test_markers_bag.py",
 })
 # (file, test name prefix): measured above ~2 s with `pytest --durations`
 SLOW_TESTS = frozenset({
