@@ -318,7 +318,8 @@ def write_outputs(result: RunResult, out_dir: Path, params_path: Path | None = N
         from ffr.report.plots import plot_run
 
         limit = np.asarray(result.summary.get("torque_limit_nm", [np.inf] * 3), dtype=float)
-        files += plot_run(result.series, out_dir, torque_limit=limit, title=result.summary.get("scenario", ""))
+        files += plot_run(result.series, out_dir, torque_limit=limit, title=result.summary.get("scenario", ""),
+                          summary=json_ready(result.summary))
         from ffr.report.html_report import write_run_page
 
         files.append(write_run_page(result.series, result.summary, out_dir / "report.html", out_dir).name)

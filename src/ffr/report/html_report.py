@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from ffr.loop.timeseries import TimeSeries
+from ffr.report.criteria_view import criteria_view
 from ffr.report.decimate import DEFAULT_BUCKETS, minmax_indices
 
 AXES = ("x", "y", "z")
@@ -66,46 +67,6 @@ def true_attitude_error_deg(series: TimeSeries) -> np.ndarray:
     # |w| of q_BR = conj(q_RN) (x) q_BN is |q_RN . q_BN| (scalar-last quaternions)
     dot = np.abs(np.sum(q * r, axis=1)) / (np.linalg.norm(q, axis=1) * np.linalg.norm(r, axis=1))
     return np.rad2deg(2.0 * np.arccos(np.clip(dot, 0.0, 1.0)))
-
-
-def _finite(value: Any) -> float | None:
-    try:
-        f = float(value)
-    except (TypeError, ValueError):
-        return None
-    return f if math.isfinite(f) else None
-
-
-def criteria_view(summary: dict[str, Any]) -> dict[str, Any]:
-    """Tolerances and times to draw: ``summary["criteria"]`` when present, else today's keys.
-
-    Keys (None when the run has no such criterion): angle_deg (true attitude), pseudo_angle_deg,
-    rate_deg_s, tip_deflection_m, settle_time_s, switch_time_s, hold_s.
-    """
-    view: dict[str, Any] = {"angle_deg": None, "pseudo_angle_deg": None, "rate_deg_s": None,
-                            "tip_deflection_m": None, "hold_s": None,
-                            "settle_time_s": _finite(summary.get("settle_time_s")),
-                            "switch_time_s": _finite(summary.get("switch_time_s"))}
-    criteria = summary.get("criteria")
-    if isinstance(criteria, dict) and criteria:
-        parts = {name: part for name, part in criteria.items() if isinstance(part, dict) and part.get("asked", True)}
-        for name, part in parts.items():
-            tol = part.get("tolerances", {}) or {}
-            if name == "attitude":
-                view["angle_deg"] = _finite(tol.get("angle_deg"))
-            if name == "pseudo_angles":
-                view["pseudo_angle_deg"] = _finite(tol.get("angle_deg"))
-            if view["rate_deg_s"] is None:
-                view["rate_deg_s"] = _finite(tol.get("rate_deg_s"))
-            if name == "appendages":
-                view["tip_deflection_m"] = _finite(tol.get("tip_deflection_m"))
-            view["hold_s"] = view["hold_s"] or _finite(part.get("hold_s"))
-        return view
-    criterion = summary.get("criterion") or {}
-    view["pseudo_angle_deg"] = _finite(criterion.get("angle_tol_deg"))
-    view["rate_deg_s"] = _finite(criterion.get("rate_tol_deg_s"))
-    view["hold_s"] = _finite(criterion.get("hold_s"))
-    return view
 
 
 # -- figure pieces ------------------------------------------------------------------------------
