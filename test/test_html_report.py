@@ -19,7 +19,8 @@ import pytest
 from ffr.loop.batch import load_timeseries, run_parameters, save_timeseries
 from ffr.loop.timeseries import TimeSeries
 from ffr.report.decimate import DEFAULT_BUCKETS, minmax_indices
-from ffr.report.html_report import build_figures, criteria_view, render_html, true_attitude_error_deg, write_report
+from ffr.cli import main as ffr_sim
+from ffr.report.html_report import build_figures, criteria_view, render_html, true_attitude_error_deg
 from ffr.scenario.parameters import load_parameter_file
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -204,7 +205,8 @@ def test_decimated_report_in_the_browser_holds_the_decimated_lengths(tmp_path):
     series = synthetic_series(60_001, 1e-2)
     save_timeseries(tmp_path / "timeseries.npz", series)
     (tmp_path / "summary.json").write_text(json.dumps(SUMMARY))
-    page = write_report(tmp_path)
+    assert ffr_sim(["report", str(tmp_path)]) == 0  # as a user makes the page of a run folder
+    page = tmp_path / "report.html"
     result, errors = open_page(sync_api, page)
     assert errors == []
     expected = len(minmax_indices(np.rad2deg(series.omega[:, 0])))

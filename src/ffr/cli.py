@@ -275,13 +275,18 @@ def cmd_bag(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from ffr.report.html_report import write_report
+    """``ffr-sim report RUN_DIR``: report.html of a run folder (as ``ffr-sim run`` and
+    run_scenario.sh leave it: timeseries.npz, summary.json and the parameter file)."""
+    from ffr.loop.batch import load_timeseries
+    from ffr.report.html_report import write_run_page
 
     run_dir = Path(args.run_dir)
     if not (run_dir / "timeseries.npz").is_file() or not (run_dir / "summary.json").is_file():
         raise CliError(f"run folder {str(run_dir)!r} has no timeseries.npz and summary.json (made by "
                        "ffr-sim run or scripts/run_scenario.sh)")
-    path = write_report(run_dir, Path(args.out) if args.out else None)
+    summary = json.loads((run_dir / "summary.json").read_text())
+    path = write_run_page(load_timeseries(run_dir / "timeseries.npz"), summary,
+                          Path(args.out) if args.out else run_dir / "report.html", run_dir)
     print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
     return EXIT_OK
 

@@ -1,4 +1,4 @@
-"""One self-contained HTML page of a run (``ffr-sim report RUN_DIR``): the summary and interactive plots.
+"""One self-contained HTML page of a run (``ffr-sim report RUN_DIR``, ``write_run_page``): the summary and interactive plots.
 
 The page needs no network: plotly.js (from the pinned ``plotly`` wheel, its bundled
 ``plotly.min.js``) and the figures are inlined, each gzip-compressed and base64-encoded, and
@@ -480,18 +480,6 @@ def write_run_page(series: TimeSeries, summary: dict[str, Any], path: Path, mode
     path = Path(path)
     path.write_text(render_html(title, summary, series, figures, plotly_src), encoding="utf-8")
     return path
-
-
-def write_report(run_dir: Path, out: Path | None = None, buckets: int = DEFAULT_BUCKETS) -> Path:
-    """``ffr-sim report RUN_DIR``: write ``report.html`` of a run folder (timeseries.npz and
-    summary.json, as ``ffr-sim run`` and run_scenario.sh leave them); returns its path."""
-    from ffr.loop.batch import load_timeseries
-
-    run_dir = Path(run_dir)
-    series = load_timeseries(run_dir / "timeseries.npz")
-    summary = json.loads((run_dir / "summary.json").read_text())
-    return write_run_page(series, summary, Path(out) if out is not None else run_dir / "report.html", run_dir,
-                          buckets)
 
 
 #: Buckets of the pages of a sweep (one page per run; plotly.js shared): about 0.3 MB a page.
