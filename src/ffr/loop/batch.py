@@ -323,6 +323,14 @@ def write_outputs(result: RunResult, out_dir: Path, params_path: Path | None = N
         from ffr.report.html_report import write_run_page
 
         files.append(write_run_page(result.series, result.summary, out_dir / "report.html", out_dir).name)
+    if "bag" in result.summary:
+        # the Foxglove layout for this run's bag, with its own actuator limit and panels
+        from ffr.report.foxglove_layout import layout
+
+        limit = float(np.max(np.asarray(result.summary.get("torque_limit_nm") or [50.0], dtype=float)))
+        (out_dir / "foxglove_layout.json").write_text(
+            json.dumps(layout(limit, max(1, len(result.series.tip_deflections))), indent=2) + "\n")
+        files.append("foxglove_layout.json")
     result.summary["files"] = files
     (out_dir / "summary.json").write_text(json.dumps(json_ready(result.summary), indent=2) + "\n")
     return result.summary
