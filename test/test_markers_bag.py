@@ -150,3 +150,23 @@ def test_bag_markers_refuses_a_bag_it_cannot_reproduce(run, tmp_path):
     assert done.returncode == 1
     assert 'differs from the bag at tick 0' in done.stderr
     assert not (old / 'bag_markers').exists()
+
+
+def test_packed_marker_bytes_are_the_standard_cdr():
+    """The plant packs the MarkerArray's CDR itself (ffr_ros.markers.marker_array_cdr); decoded by
+    rclpy they give the message rclpy serialises from the same scene, every field."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from visualization_msgs.msg import MarkerArray
+
+    from ffr.report.markers import scene
+    from ffr_ros.markers import marker_array, marker_array_cdr
+
+    panels = {'a': np.array([[1.0, 0.0, 0.0], [2.0, 0.1, 0.0], [3.0, 0.2, 0.05]])}
+    markers = scene(1.25, np.array([0.1, 0.2, 0.3]), np.array([0.1, 0.2, 0.3, 0.927]), np.array([0.0, 0.0, 0.6, 0.8]),
+                    np.array([5.0, -60.0, 1.0]), np.full(3, 50.0), panels, {'a': 3.0 * panels['a']},
+                    {'a': np.array([0.0, 0.1, 0.2])}, 10.0, 0.5)
+    t_ns = 1_250_000_000
+    packed = deserialize_message(marker_array_cdr(markers, t_ns), MarkerArray)
+    reference = deserialize_message(serialize_message(marker_array(markers, t_ns)), MarkerArray)
+    assert len(packed.markers) == len(markers) and packed == reference
+

@@ -15,6 +15,7 @@ and RViz draw them without custom definitions; every marker is in the inertial f
 """
 from __future__ import annotations
 
+import struct
 from typing import TYPE_CHECKING, Any, Callable, Iterable
 
 import numpy as np
@@ -87,6 +88,74 @@ def marker_array(markers: Iterable[scene_markers.Marker], t_ns: int,
 REFERENCE_WAIT_TICKS = 20
 
 
+class _CdrWriter:
+    """Plain little-endian CDR (XCDR1, what Fast DDS writes for ROS 2 types): each primitive aligned
+    to its size (at most 8) from the end of the 4-byte encapsulation header, strings as a uint32
+    length with the NUL, sequences as a uint32 count (``ffr_ros.wire`` states the same rules)."""
+
+    def __init__(self) -> None:
+        self.buffer = bytearray(b'\x00\x01\x00\x00')
+
+    def _align(self, size: int) -> None:
+        pad = -(len(self.buffer) - 4) % size
+        if pad:
+            self.buffer += b'\x00' * pad
+
+    def pack(self, code: str, size: int, *values: Any) -> None:
+        self._align(size)
+        self.buffer += struct.pack('<' + code, *values)
+
+    def string(self, text: str) -> None:
+        data = text.encode('utf-8') + b'\x00'
+        self.pack('I', 4, len(data))
+        self.buffer += data
+
+
+def _encode_marker(w: _CdrWriter, m: scene_markers.Marker, sec: int, nanosec: int, frame_id: str) -> None:
+    w.pack('iI', 4, sec, nanosec)                           # header.stamp
+    w.string(frame_id)                                      # header.frame_id
+    w.string(m.ns)
+    w.pack('iii', 4, int(m.id), _KINDS[m.kind], MarkerMsg.ADD)
+    p, q = m.position, m.orientation
+    w.pack('7d', 8, float(p[0]), float(p[1]), float(p[2]), float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+    w.pack('3d', 8, *(float(v) for v in m.scale))
+    w.pack('4f', 4, *(float(v) for v in m.color))
+    w.pack('iI', 4, 0, 0)                                   # lifetime: forever (until replaced)
+    w.pack('?', 1, False)                                   # frame_locked
+    points = np.asarray(m.points, dtype='<f8').reshape(-1, 3)
+    w.pack('I', 4, points.shape[0])
+    if points.shape[0]:
+        w._align(8)
+        w.buffer += points.tobytes()
+    colors = np.asarray(m.colors, dtype='<f4').reshape(-1, 4)
+    w.pack('I', 4, colors.shape[0])
+    w.buffer += colors.tobytes()
+    w.string('')                                            # texture_resource
+    w.pack('iI', 4, 0, 0)                                   # texture.header.stamp
+    w.string('')                                            # texture.header.frame_id
+    w.string('')                                            # texture.format
+    w.pack('I', 4, 0)                                       # texture.data
+    w.pack('I', 4, 0)                                       # uv_coordinates
+    w.string(m.text)
+    w.string('')                                            # mesh_resource
+    w.string('')                                            # mesh_file.filename
+    w.pack('I', 4, 0)                                       # mesh_file.data
+    w.pack('?', 1, False)                                   # mesh_use_embedded_materials
+
+
+def marker_array_cdr(markers: Iterable[scene_markers.Marker], t_ns: int,
+                     frame_id: str = topics.INERTIAL_FRAME_ID) -> bytes:
+    """The CDR bytes of ``marker_array(markers, t_ns, frame_id)``, packed directly (about twenty
+    times cheaper than building the rclpy message and having it serialised)."""
+    markers = list(markers)
+    sec, nanosec = divmod(int(t_ns), 1_000_000_000)
+    w = _CdrWriter()
+    w.pack('I', 4, len(markers))
+    for m in markers:
+        _encode_marker(w, m, sec, nanosec, frame_id)
+    return bytes(w.buffer)
+
+
 def marker_period_ticks(rate_hz: float, control_dt: float) -> int:
     """Control ticks between two marker publications (at least 1: never faster than the loop)."""
     return max(1, int(round(1.0 / (float(rate_hz) * float(control_dt)))))
@@ -150,7 +219,7 @@ class PlantMarkers:
         k, t_ns, torque, (t, hub, q_BN, panels, scaled, tips, half) = entry
         markers = scene_markers.scene(t, hub, q_BN, self._reference(k), torque, self.scene.torque_limit,
                                       panels, scaled, tips, self.scene.deflection_scale, half)
-        self.publisher.publish(marker_array(markers, t_ns))
+        self.publisher.publish(marker_array_cdr(markers, t_ns))
         self.published += 1
         # keep tick k's reference and later ones (the fallback of a later tick takes the latest earlier)
         for j in [j for j in self.references if j < k]:
