@@ -208,6 +208,7 @@ echo "run_scenario.sh: outputs in $OUT"
 echo "  parameters: $RUN_PARAMS"
 [ -f "$OUT/summary.json" ] && echo "  summary:    $OUT/summary.json"
 ls "$OUT"/*.png >/dev/null 2>&1 && echo "  plots:      $(cd "$OUT" && ls *.png | tr '\n' ' ')"
+[ -f "$OUT/report.html" ] && echo "  report:     $OUT/report.html (open in a browser; the bag in Foxglove with $OUT/foxglove_layout.json)"
 echo "  logs:       $OUT/logs"
 
 case "$STOP_SIGNAL" in INT) exit 130 ;; TERM) exit 143 ;; esac

@@ -30,6 +30,9 @@ SLOW_TESTS = frozenset({
     ("test_architecture.py", "test_controller_node_imports_no_engine_module"),
     ("test_architecture.py", "test_installed_package_ships_the_builtin_models"),
     ("test_rigid_limit.py", "test_stiff_appendages_converge"),
+    ("test_html_report.py", "test_600_s_at_1_khz_report"),
+    ("test_html_report.py", "test_report_renders_in_a_headless_browser"),
+    ("test_html_report.py", "test_decimated_report_in_the_browser"),
 })
 
 

@@ -53,13 +53,13 @@ from sensor_msgs.msg import Imu
 
 from ffr.scenario.factory import ParameterError, build_sensor, control_period
 from ffr.models.satellites import inertia_warnings
+from ffr.report.latency import latency_histogram_ms
 from ffr.scenario.parameters import PLANT_KEYS, build_plant, parse_plant_section
 from ffr.schema.scenario import PLANT_SECTION
 from ffr_msgs.msg import Energy, PanelStates, PlantState
 from ffr_plant_node.torque_check import FUTURE, MALFORMED, STALE, TorqueVerdict, check_torque
 from ffr_ros import stamps, topics, wire
 from ffr_ros.markers import PlantMarkers
-from ffr.report.latency import latency_histogram_ms
 from ffr_ros.node_parameters import (
     NodeParameterError,
     check,
