@@ -28,21 +28,27 @@ RATES = {"off": 1e-3, "20 Hz": 20.0, "100 Hz": 100.0}
 def case(source: Path, duration: float, repeats: int, folder: Path, **plant: object) -> dict:
     walls: dict[str, list[float]] = {name: [] for name in RATES}
     arrays: dict[str, int] = {}
+    failures: dict[str, list[str]] = {}
     for r in range(repeats):
         for name, rate in RATES.items():
             label = f"{source.stem}_{name.replace(' ', '')}_{r}"
             params = scenario_copy(source, folder, domain_id_for(f"bench_markers_{label}"), duration_s=duration,
                                    marker_rate_hz=rate, **plant)
-            result = ros_run(params, folder / label)
+            try:
+                result = ros_run(params, folder / label)
+            except RuntimeError as error:  # a run that failed is a finding, not a crash of the bench
+                failures.setdefault(name, []).append(str(error).strip().splitlines()[-1])
+                continue
             walls[name].append(float(result["report"]["wall_time_s"]))
             arrays[name] = int(duration * min(rate, 100.0)) + 1
-    median = {name: statistics.median(values) for name, values in walls.items()}
+    median = {name: statistics.median(values) if values else float("nan") for name, values in walls.items()}
     return {
         "scenario": source.name, "sim_time_s": duration, "repeats": repeats,
         "marker_arrays_per_run": arrays,
         "loop_wall_s": walls, "median_loop_wall_s": median,
         "real_time_ratio": {name: duration / wall for name, wall in median.items()},
         "cost_vs_off": {name: median[name] / median["off"] - 1.0 for name in RATES if name != "off"},
+        "failed_runs": failures,
     }
 
 
@@ -64,7 +70,8 @@ def main() -> int:
     for c in cases:
         cost = ", ".join(f"{name} {100 * v:+.1f} %" for name, v in c["cost_vs_off"].items())
         ratios = ", ".join(f"{name} {v:.1f}x" for name, v in c["real_time_ratio"].items())
-        print(f"{c['scenario']}: real-time ratio {ratios}; loop wall time vs markers off: {cost}")
+        print(f"{c['scenario']}: real-time ratio {ratios}; loop wall time vs markers off: {cost}; "
+              f"failed runs: {c['failed_runs'] or 'none'}")
     print(f"wrote {out}")
     return 0
 

@@ -18,6 +18,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
   <!-- The physics, guidance and control live in the pure-Python library ffr (src/ of this
        repository), installed with pip beside the ROS packages. -->
 

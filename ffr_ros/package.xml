@@ -12,6 +12,8 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>ffr_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <!-- The physics, guidance and control live in the pure-Python library ffr (src/ of this

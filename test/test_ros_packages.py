@@ -48,6 +48,7 @@ ROSDEP_KEYS = {
     'geometry_msgs': 'geometry_msgs',
     'sensor_msgs': 'sensor_msgs',
     'rosgraph_msgs': 'rosgraph_msgs',
+    'visualization_msgs': 'visualization_msgs',
     'numpy': 'python3-numpy',
     'yaml': 'python3-yaml',
 }
