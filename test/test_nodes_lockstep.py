@@ -34,6 +34,7 @@ from ffr_ros.processes import domain_id_for  # noqa: E402
 
 DURATION_S = 5.0
 TICKS = 501
+MARKER_ARRAYS = 101  # plant/markers at the default 20 Hz of sim time: t = 0, 0.05, ..., 5 s
 TOPICS = ('/clock', '/plant/state', '/plant/imu', '/plant/energy', '/plant/panels', '/plant/applied_torque',
           '/guidance/reference', '/controller/torque', '/controller/status')
 
@@ -86,21 +87,26 @@ def _messages(bag: Path) -> dict[str, list]:
 def test_two_lockstep_runs_record_identical_payloads(runs):
     a = _messages(runs['ros_a'] / 'bag')
     b = _messages(runs['ros_b'] / 'bag')
-    assert set(a) == set(b) == set(TOPICS)
+    assert set(a) == set(b) == set(TOPICS) | {'/plant/markers'}
     for topic in TOPICS:
         assert len(a[topic]) == len(b[topic]) == TICKS, topic
         assert a[topic] == b[topic], f'{topic}: payloads or timestamps differ'
+    # the 3D markers too (20 Hz of sim time), ghost axes included: the same bag twice
+    assert len(a['/plant/markers']) == MARKER_ARRAYS and a['/plant/markers'] == b['/plant/markers']
 
 
 def test_bag_holds_every_topic_once_per_tick_without_gaps(runs):
     with open_bag_reader(runs['ros_a'] / 'bag') as reader:
         counts = dict(reader.message_counts)
         assert counts.pop('/plant/true_state', 0) == 0  # ideal sensor: plant/state is the truth
+        assert counts.pop('/plant/markers') == MARKER_ARRAYS
         assert counts == {topic: TICKS for topic in TOPICS}
         stamps: dict[str, list[int]] = {}
         ticks: dict[str, list[int]] = {}
         for message in reader.messages():
             msg = message.message
+            if message.topic == '/plant/markers':
+                continue  # no header of its own (each marker has one); counted above
             stamp = msg.clock if message.topic == '/clock' else msg.header.stamp
             stamps.setdefault(message.topic, []).append(stamp.sec * 1_000_000_000 + stamp.nanosec)
             if hasattr(msg, 'tick'):

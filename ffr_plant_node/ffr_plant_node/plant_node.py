@@ -353,7 +353,7 @@ class PlantNode(Node):
         finally:
             for t_ns in unpublished_applied:
                 self.publish_applied(t_ns)
-            self.markers.finish()
+            self.markers.finish(executor)
 
     def _lockstep_ticks(self, executor: EventsExecutor, stop: StopFlag, unpublished_applied: list[int]) -> None:
         state = self.plant.hub_state()
@@ -440,7 +440,7 @@ class PlantNode(Node):
             if time.monotonic() - deadline > dt:
                 self.report.step_overruns += 1
             self.plant.advance(self.applied, dt)
-        self.markers.finish()
+        self.markers.finish(executor)
         self.report.outcome = 'completed'
 
     def _take_latest(self, now_ns: int, answered: set[int]) -> None:

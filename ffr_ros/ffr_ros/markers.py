@@ -16,6 +16,7 @@ and RViz draw them without custom definitions; every marker is in the inertial f
 from __future__ import annotations
 
 import struct
+import time
 from typing import TYPE_CHECKING, Any, Callable, Iterable
 
 import numpy as np
@@ -225,11 +226,18 @@ class PlantMarkers:
         for j in [j for j in self.references if j < k]:
             del self.references[j]
 
-    def finish(self) -> None:
-        """Send the markers still held (the run's last tick has no next tick)."""
+    def finish(self, executor: Any = None, wait_s: float = 1.0) -> None:
+        """Send the markers still held (the run's last tick has no next tick). With the node's
+        ``executor``, first spin up to ``wait_s`` (wall) for their ticks' references, so the last
+        arrays are the same in every run."""
         for entry in self.pending:
             if entry[2] is None:
                 entry[2] = np.array(self.applied(), dtype=float)
+        deadline = time.monotonic() + wait_s
+        while (executor is not None and any(e[0] not in self.references for e in self.pending)
+               and time.monotonic() < deadline):
+            executor.spin_once(timeout_sec=0.01)
+        for entry in self.pending:
             self._send(entry)
         self.pending = []
 
