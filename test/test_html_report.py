@@ -214,3 +214,19 @@ def test_decimated_report_in_the_browser_holds_the_decimated_lengths(tmp_path):
     assert result["lengths"]["rates"][0][1] == expected
     tips = {name: nx for name, nx, _ in result["lengths"]["tips"]}
     assert tips["panel_plus_y x"] == len(minmax_indices(series.tip_deflections["panel_plus_y"][:, 0]))
+
+
+def test_sweep_index_links_every_runs_page(tmp_path):
+    """A sweep's reports/index.html links one page per run; the pages share one plotly.min.js beside
+    them (no network) instead of carrying 2 MB each."""
+    from ffr.report.html_report import write_sweep_pages
+
+    runs = [(f"run_{i}", synthetic_series(3001, 1e-2), dict(SUMMARY, settled=bool(i))) for i in range(2)]
+    files = write_sweep_pages(tmp_path, runs)
+    assert files == ["reports/index.html", "reports/run_0.html", "reports/run_1.html"]
+    index = (tmp_path / "reports" / "index.html").read_text()
+    assert "href='run_0.html'" in index and "href='run_1.html'" in index and "not settled" in index
+    page = (tmp_path / "reports" / "run_1.html").read_text()
+    assert "<script src='plotly.min.js'></script>" in page and len(page) < 1e6
+    assert (tmp_path / "reports" / "plotly.min.js").stat().st_size > 1e6
+    assert len(unpack_figures(page)[0]["data"][0]["x"]) <= 2 * 600  # the sweep's coarser decimation
