@@ -425,6 +425,7 @@ class PlantNode(Node):
                     return
             elif j % self.steps_per_tick == self.steps_per_tick // 2:
                 self.publish_records(records)
+                self.markers.send(k + 1)  # half a tick on, as the records: tick k's markers, its torque held
             if j == total_steps:
                 break
             deadline = start + (j + 1) * dt

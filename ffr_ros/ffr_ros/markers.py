@@ -178,6 +178,9 @@ class PlantMarkers:
         self.published = 0
         node.create_subscription(_reference_class(), values.get('reference_topic', topics.REFERENCE_TOPIC),
                                  self._on_reference, qos, raw=True)
+        # one scene before tick 0 (it only reads the plant): the first call of the deformation kernel
+        # loads its machine code from numba's cache, which must not stall a real-time tick
+        marker_array_cdr(self.scene.markers(None, np.zeros(3)), 0)
 
     def _on_reference(self, data: bytes) -> None:
         try:
@@ -194,25 +197,32 @@ class PlantMarkers:
         return self.references[max(earlier)] if earlier else None
 
     def tick(self, k: int, t_ns: int) -> None:
-        """Called once per control tick k (after its loop inputs are out)."""
+        """Called once per control tick k (after its loop inputs are out): ``send`` then ``capture``."""
+        self.send(k)
+        self.capture(k, t_ns)
+
+    def capture(self, k: int, t_ns: int) -> None:
+        """At tick k (the plant at t_k): keep tick k's geometry if it is a marker tick."""
+        if k % self.period == 0:
+            # torque and reference are added when they are known
+            self.pending.append([k, t_ns, None, self._capture_geometry()])
+
+    def send(self, k: int) -> None:
+        """At tick k (or between ticks k and k + 1): send the captured markers that are complete."""
         for entry in self.pending:
-            if entry[2] is None:
+            if entry[2] is None and entry[0] < k:
                 # the first call after a marker tick: the torque held from that tick on
                 entry[2] = np.array(self.applied(), dtype=float)
         while self.pending and self.pending[0][2] is not None and (
                 self.pending[0][0] in self.references or k - self.pending[0][0] >= REFERENCE_WAIT_TICKS):
             self._send(self.pending.pop(0))
-        if k % self.period == 0:
-            # geometry of tick k now (the plant is at t_k); torque and reference are added later
-            self.pending.append([k, t_ns, None, self._capture_geometry()])
 
     def _capture_geometry(self) -> tuple:
         s = self.scene
         state = s.plant.hub_state()
         panels, scaled, half = {}, {}, 1.0
         if s.geometry is not None:
-            panels = s.geometry.node_positions()
-            scaled = s.geometry.node_positions(s.deflection_scale)
+            panels, scaled = s.geometry.positions(s.deflection_scale)
             half = s.geometry.hub_half_size
         return state.t, s.hub_position(), state.q_BN.copy(), panels, scaled, s.plant.panel_tips(), half
 

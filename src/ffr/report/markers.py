@@ -143,13 +143,17 @@ class AppendageGeometry:
         ``scale`` exaggerates the elastic displacement about the floating frame's undeformed
         shape (1: the true positions; interface nodes other than the frame node move with it).
         """
+        return self.positions(scale)[1]
+
+    def positions(self, scale: float) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        """(true node positions, positions with the displacement times ``scale``), one pass."""
         sim = self.sim
         eb = sim.model.body_arrays
         from ffr.engine.kernels import body_deformation
 
-        out = {}
+        true, scaled = {}, {}
         for name, chain in self.chains.items():
-            parts = []
+            parts_true, parts_scaled = [], []
             for link in chain:
                 b = link.body
                 nn = int(eb.n_nodes[b])
@@ -158,17 +162,19 @@ class AppendageGeometry:
                                                eb.modal_offset[b], eb.n_modes[b])
                 x_a, C = sim.x[eb.nodes[b][a]], deformation.C
                 if link.transform is None:
-                    ends = np.array([eb.X[b][0], eb.X[b][nn - 1]])
+                    rest = np.array([eb.X[b][0], eb.X[b][nn - 1]]) - eb.X[b][a]
                     u = np.array([deformation.e[0:3], deformation.e[6 * (nn - 1):6 * (nn - 1) + 3]])
-                    local = ends - eb.X[b][a] + scale * u
                 else:
+                    rest = link.mesh_nodes - eb.X[b][a]
                     u = (link.transform @ deformation.e).reshape(-1, 6)[:, :3]
-                    local = link.mesh_nodes - eb.X[b][a] + scale * u
-                points = x_a + local[link.mesh_order] @ C.T
+                rest, u = rest[link.mesh_order], u[link.mesh_order]
+                p_true = x_a + (rest + u) @ C.T
+                p_scaled = x_a + (rest + scale * u) @ C.T
                 # consecutive bodies share their joint node: keep it once
-                parts.append(points if not parts else points[1:])
-            out[name] = np.vstack(parts)
-        return out
+                parts_true.append(p_true if not parts_true else p_true[1:])
+                parts_scaled.append(p_scaled if not parts_scaled else p_scaled[1:])
+            true[name], scaled[name] = np.vstack(parts_true), np.vstack(parts_scaled)
+        return true, scaled
 
 
 def _axes(ns: str, position: np.ndarray, c_NB: np.ndarray, length: float, width: float, alpha: float) -> Marker:
@@ -261,8 +267,7 @@ class PlantScene:
         scaled: dict[str, np.ndarray] = {}
         half = 1.0
         if self.geometry is not None:
-            panels = self.geometry.node_positions()
-            scaled = self.geometry.node_positions(self.deflection_scale)
+            panels, scaled = self.geometry.positions(self.deflection_scale)
             half = self.geometry.hub_half_size
         return scene(state.t, self.hub_position(), state.q_BN, q_RN, torque_B, self.torque_limit, panels, scaled,
                      self.plant.panel_tips(), self.deflection_scale, half)
