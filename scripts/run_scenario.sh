@@ -148,13 +148,13 @@ if [ "$RECORD" = 1 ]; then
 fi
 # Guidance and controller answer only once their readers are matched (a sample published
 # before a reliable reader is matched never reaches it): reference -> controller + recorder,
-# torque -> plant + recorder, status -> recorder.
+# torque -> plant + recorder, status -> recorder; the reference also -> plant (the 3D markers' ghost axes).
 # With our controller (it pairs state and reference by tick and stamp) the guidance publishes
 # the next tick's reference ahead where its profile depends on time alone: the loop is then
 # plant -> controller -> plant. An external flight computer gets each reference with its state.
 PREVIEW=$([ "$CONTROLLER" = 1 ] && echo true || echo false)
 start guidance "${LOOP_PREFIX[@]}" "$VENV/bin/guidance_node" --ros-args --params-file "$RUN_PARAMS" \
-  -p "wait_for_subscribers:=$((CONTROLLER + RECORD))" -p "preview_next_tick:=$PREVIEW" \
+  -p "wait_for_subscribers:=$((CONTROLLER + RECORD + 1))" -p "preview_next_tick:=$PREVIEW" \
   -p "control_rate_hz:=$FFR_CONTROL_RATE_HZ" -p "last_tick:=$FFR_LAST_TICK"
 if [ "$CONTROLLER" = 1 ]; then
   start controller "${LOOP_PREFIX[@]}" "$VENV/bin/controller_node" --ros-args --params-file "$RUN_PARAMS" \
