@@ -180,13 +180,13 @@ stop_process() {  # name: SIGINT (again every second: a node still importing ign
 cleanup() { for name in "${!PIDS[@]}"; do stop_process "$name"; done; }
 trap cleanup EXIT
 
-TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, guidance/reference, controller/torque, controller/status, plant/true_state, plant/outcome]"
-TYPES="[rosgraph_msgs/msg/Clock, ffr_msgs/msg/PlantState, sensor_msgs/msg/Imu, ffr_msgs/msg/Energy, ffr_msgs/msg/PanelStates, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/Reference, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/ControllerStatus, ffr_msgs/msg/PlantState, diagnostic_msgs/msg/DiagnosticStatus]"
+TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, guidance/reference, controller/torque, controller/status, plant/true_state, plant/outcome, plant/markers]"
+TYPES="[rosgraph_msgs/msg/Clock, ffr_msgs/msg/PlantState, sensor_msgs/msg/Imu, ffr_msgs/msg/Energy, ffr_msgs/msg/PanelStates, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/Reference, geometry_msgs/msg/Vector3Stamped, ffr_msgs/msg/ControllerStatus, ffr_msgs/msg/PlantState, diagnostic_msgs/msg/DiagnosticStatus, visualization_msgs/msg/MarkerArray]"
 # The recorder writes READY once each topic has a matched publisher; the plant starts tick 0 only
 # then, so nothing published by any node (ours or a flight computer) is missed by the bag.
 # plant/true_state has a publisher only when the file's sensor model is not ideal (plant/state
 # is then the measurement); with ideal sensors nobody publishes it, so it is not waited for.
-READY_TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, plant/outcome, guidance/reference, controller/torque$([ "$CONTROLLER" = 1 ] && echo ', controller/status')$([ "$FFR_SENSOR_IDEAL" = true ] || echo ', plant/true_state')]"
+READY_TOPICS="[/clock, plant/state, plant/imu, plant/energy, plant/panels, plant/applied_torque, plant/outcome, plant/markers, guidance/reference, controller/torque$([ "$CONTROLLER" = 1 ] && echo ', controller/status')$([ "$FFR_SENSOR_IDEAL" = true ] || echo ', plant/true_state')]"
 READY="$OUT/logs/recorder.ready"
 SUBSCRIBERS=1  # guidance_node on plant/state
 PLANT_WAIT=()
@@ -199,14 +199,14 @@ if [ "$RECORD" = 1 ]; then
 fi
 # Guidance and controller answer only once their readers are matched (a sample published
 # before a reliable reader is matched never reaches it): reference -> controller + recorder,
-# torque -> plant + recorder, status -> recorder.
+# torque -> plant + recorder, status -> recorder; the reference also -> plant (the 3D markers' ghost axes).
 # With our controller (it pairs state and reference by tick and stamp) the guidance publishes
 # the next tick's reference ahead where its profile depends on time alone: the loop is then
 # plant -> controller -> plant. An external flight computer gets each reference with its state.
 PREVIEW=$([ "$CONTROLLER" = 1 ] && echo true || echo false)
 stop_if_signalled
 start guidance "${LOOP_PREFIX[@]}" "$VENV/bin/guidance_node" --ros-args --params-file "$RUN_PARAMS" \
-  -p "wait_for_subscribers:=$((CONTROLLER + RECORD))" -p "preview_next_tick:=$PREVIEW" \
+  -p "wait_for_subscribers:=$((CONTROLLER + RECORD + 1))" -p "preview_next_tick:=$PREVIEW" \
   -p "control_rate_hz:=$FFR_CONTROL_RATE_HZ" -p "last_tick:=$FFR_LAST_TICK"
 if [ "$CONTROLLER" = 1 ]; then
   start controller "${LOOP_PREFIX[@]}" "$VENV/bin/controller_node" --ros-args --params-file "$RUN_PARAMS" \
@@ -218,7 +218,7 @@ start plant "${LOOP_PREFIX[@]}" "$VENV/bin/ffr_plant_node" --ros-args --params-f
   -p "control_rate_hz:=$FFR_CONTROL_RATE_HZ" -p "report_path:=$OUT/plant_report.json" \
   -p "wait_for_subscribers:=$SUBSCRIBERS" -p wait_for_torque_publishers:=1 \
   -p "startup_timeout_s:=$STARTUP_TIMEOUT" -p "external_controller:=$([ "$CONTROLLER" = 1 ] && echo false || echo true)" \
-  "${PLANT_WAIT[@]}"
+  -p "marker_torque_scale_nm:=$FFR_TORQUE_LIMIT_NM" "${PLANT_WAIT[@]}"
 
 echo "run_scenario.sh: $NAME, $FFR_MODE, ${FFR_DURATION_S} s, ROS_DOMAIN_ID=$ROS_DOMAIN_ID" \
   "($ROS_AUTOMATIC_DISCOVERY_RANGE discovery)$([ "$CONTROLLER" = 1 ] || echo ', no controller: waiting for controller/torque from outside')"
@@ -325,6 +325,7 @@ echo "run_scenario.sh: outputs in $OUT"
 echo "  parameters: $RUN_PARAMS"
 [ -f "$OUT/summary.json" ] && echo "  summary:    $OUT/summary.json"
 ls "$OUT"/*.png >/dev/null 2>&1 && echo "  plots:      $(cd "$OUT" && ls *.png | tr '\n' ' ')"
+[ -f "$OUT/report.html" ] && echo "  report:     $OUT/report.html (open in a browser; the bag in Foxglove with $OUT/foxglove_layout.json)"
 echo "  logs:       $OUT/logs"
 
 # One exit code, the first that applies (the table in the header and in docs/faults.md).

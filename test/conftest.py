@@ -17,6 +17,7 @@ ROS_FILES = frozenset({
     "test_nodes_sensor.py", "test_nodes_torque_check.py", "test_recorder.py", "test_reference_preview.py",
     "test_replay.py", "test_ros_env.py", "test_intruders.py", "test_network_flight_computer.py", "test_wire_format.py", "test_ros_packages.py", "test_node_parameters.py", "test_own_spacecraft.py", "test_shipped_example.py", "test_script_killed.py",
     "test_faults.py", "test_bag_recovery.py", "test_long_run_memory.py",
+    "test_markers_bag.py",
 })
 # (file, test name prefix): measured above ~2 s with `pytest --durations`
 SLOW_TESTS = frozenset({
@@ -31,6 +32,9 @@ SLOW_TESTS = frozenset({
     ("test_architecture.py", "test_installed_package_ships_the_builtin_models"),
     ("test_rigid_limit.py", "test_stiff_appendages_converge"),
     ("test_long_run_memory.py", "test_long_stack_run"),
+    ("test_html_report.py", "test_600_s_at_1_khz_report"),
+    ("test_html_report.py", "test_report_renders_in_a_headless_browser"),
+    ("test_html_report.py", "test_decimated_report_in_the_browser"),
 })
 
 

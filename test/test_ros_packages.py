@@ -49,6 +49,7 @@ ROSDEP_KEYS = {
     'sensor_msgs': 'sensor_msgs',
     'rosgraph_msgs': 'rosgraph_msgs',
     'diagnostic_msgs': 'diagnostic_msgs',
+    'visualization_msgs': 'visualization_msgs',
     'numpy': 'python3-numpy',
     'yaml': 'python3-yaml',
 }

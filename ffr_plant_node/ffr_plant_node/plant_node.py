@@ -55,12 +55,14 @@ from sensor_msgs.msg import Imu
 
 from ffr.scenario.factory import ParameterError, build_sensor, control_period
 from ffr.models.satellites import inertia_warnings
+from ffr.report.latency import latency_histogram_ms
 from ffr.scenario.parameters import PLANT_KEYS, build_plant, parse_plant_section
 from ffr.schema.scenario import PLANT_SECTION
 from ffr_msgs.msg import Energy, PanelStates, PlantState
 from ffr_plant_node.torque_check import (BAD_STAMP, FUTURE, MALFORMED, OVERFLOW, STALE, TorqueVerdict,
                                          check_torque)
 from ffr_ros import intruders, stamps, topics, wire
+from ffr_ros.markers import PlantMarkers
 from ffr_ros.node_parameters import (
     NodeParameterError,
     check,
@@ -172,6 +174,7 @@ class RunReport:
         if lat.size:
             latency.update(median_ms=float(np.median(lat)), p99_ms=float(np.percentile(lat, 99)),
                            max_ms=float(np.max(lat)), mean_ms=float(np.mean(lat)))
+            latency['histogram'] = latency_histogram_ms(lat)  # for the HTML run report
         return {
             'mode': self.mode, 'fault_policy': self.fault_policy, 'control_dt_s': self.control_dt,
             'outcome': self.outcome, 'ticks_published': self.ticks_published,
@@ -311,6 +314,8 @@ class PlantNode(Node):
                                 latencies_s=np.zeros(self.n_ticks + 1))
         self.applied = np.zeros(3)
         self.lost = False
+        # 3D markers on plant/markers (ffr_ros.markers): one call per tick, after the loop inputs
+        self.markers = PlantMarkers(self, self.plant, values, self.control_dt, qos, lambda: self.applied)
         self.published_wall: dict[int, float] = {}
         self.get_logger().info(
             f'{self.mode} run of {self.config.duration_s:g} s: {self.n_ticks} control ticks of '
@@ -620,6 +625,7 @@ class PlantNode(Node):
         finally:
             for t_ns in unpublished_applied:
                 self.publish_applied(t_ns)
+            self.markers.finish(executor)
 
     def _lockstep_ticks(self, executor: EventsExecutor, stop: StopFlag, unpublished_applied: list[int]) -> None:
         state = self.plant.hub_state()
@@ -631,6 +637,7 @@ class PlantNode(Node):
             clock = time.perf_counter()
             _, records = self.publish_loop_inputs(k, t_ns, state)
             self.publish_records(records)
+            self.markers.tick(k, t_ns)
             while unpublished_applied:
                 self.publish_applied(unpublished_applied.pop())
             published = time.perf_counter()
@@ -687,6 +694,7 @@ class PlantNode(Node):
                     if len(self.report.missed_ticks) < MISSED_TICKS_KEPT:
                         self.report.missed_ticks.append(k - 1)
                 omega, records = self.publish_loop_inputs(k, self.tick_ns(k))
+                self.markers.tick(k, self.tick_ns(k))
                 self.report.sim_time_s = (now_ns - self.t0_ns) / stamps.NS_PER_S
                 if self.diverged(omega) or j == total_steps or self.steps_per_tick == 1:
                     self.publish_records(records)
@@ -695,6 +703,7 @@ class PlantNode(Node):
                     return
             elif j % self.steps_per_tick == self.steps_per_tick // 2:
                 self.publish_records(records)
+                self.markers.send(k + 1)  # half a tick on, as the records: tick k's markers, its torque held
             if j == total_steps:
                 break
             deadline = start + (j + 1) * dt
@@ -714,6 +723,7 @@ class PlantNode(Node):
             if time.monotonic() - deadline > dt:
                 self.report.step_overruns += 1
             self.plant.advance(self.applied, dt)
+        self.markers.finish(executor)
         self.report.outcome = 'completed'
 
     def _take_latest(self, now_ns: int, answered: set[int]) -> None:
@@ -807,7 +817,7 @@ class PlantNode(Node):
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
         publishers = (self.clock_pub, self.state_pub, self.imu_pub, self.energy_pub, self.panels_pub, self.applied_pub,
-                      self.outcome_pub)
+                      self.outcome_pub, self.markers.publisher)
         if self.true_state_pub is not None:
             publishers += (self.true_state_pub,)
         if not wait_for_acks(publishers, ACK_TIMEOUT_S):

@@ -22,6 +22,8 @@ TORQUE_TOPIC = 'controller/torque'
 STATUS_TOPIC = 'controller/status'
 # Why the plant ended the run (completed, fault stop, intruder, ...), published once at the end.
 OUTCOME_TOPIC = 'plant/outcome'
+# 3D scene of the spacecraft (ffr_ros.markers), for Foxglove / RViz
+MARKERS_TOPIC = 'plant/markers'
 
 # Topic -> message type, as the recorder and the bag name them.
 TOPIC_TYPES: dict[str, str] = {
@@ -36,6 +38,7 @@ TOPIC_TYPES: dict[str, str] = {
     TORQUE_TOPIC: 'geometry_msgs/msg/Vector3Stamped',
     STATUS_TOPIC: 'ffr_msgs/msg/ControllerStatus',
     OUTCOME_TOPIC: 'diagnostic_msgs/msg/DiagnosticStatus',
+    MARKERS_TOPIC: 'visualization_msgs/msg/MarkerArray',
 }
 
 # Frame ids: REP-103 body frame of the hub, and the inertial frame N.

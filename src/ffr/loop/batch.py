@@ -320,7 +320,19 @@ def write_outputs(result: RunResult, out_dir: Path, params_path: Path | None = N
         from ffr.report.plots import plot_run
 
         limit = np.asarray(result.summary.get("torque_limit_nm", [np.inf] * 3), dtype=float)
-        files += plot_run(result.series, out_dir, torque_limit=limit, title=result.summary.get("scenario", ""))
+        files += plot_run(result.series, out_dir, torque_limit=limit, title=result.summary.get("scenario", ""),
+                          summary=json_ready(result.summary))
+        from ffr.report.html_report import write_run_page
+
+        files.append(write_run_page(result.series, result.summary, out_dir / "report.html", out_dir).name)
+    if "bag" in result.summary:
+        # the Foxglove layout for this run's bag, with its own actuator limit and panels
+        from ffr.report.foxglove_layout import layout
+
+        limit = float(np.max(np.asarray(result.summary.get("torque_limit_nm") or [50.0], dtype=float)))
+        (out_dir / "foxglove_layout.json").write_text(
+            json.dumps(layout(limit, max(1, len(result.series.tip_deflections))), indent=2) + "\n")
+        files.append("foxglove_layout.json")
     result.summary["files"] = files
     # a complete file or none: a temporary file renamed over it (an interrupted write leaves no half file)
     tmp = out_dir / ".summary.json.tmp"
