@@ -22,6 +22,7 @@ import numpy as np
 
 from ffr.loop.batch import RunResult, scenario_keys, switch_time, write_outputs
 from ffr.loop.closed_loop import summarise
+from ffr.loop.momentum_bound import add_detumble_bound
 from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 from ffr.errors import ParameterError, ScenarioError
 from ffr.models.satellites import inertia_warnings
@@ -268,6 +269,7 @@ def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, 
     summary['peak_rate_deg_s'] = math.degrees(float(np.max(np.abs(series.omega))))
     summary['safety_clip_ticks'] = int(plant_report.get('clipped_ticks', 0))
     summary.update(scenario_keys(scenario))
+    add_detumble_bound(summary, scenario)
     summary['inertia_report'] = plant_report.get('model', {})
     summary['warnings'] = inertia_warnings(summary['inertia_report'])
     summary['ros'] = {key: value for key, value in plant_report.items() if key != 'model'}

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from ffr.loop.closed_loop import run_closed_loop, summarise
+from ffr.loop.momentum_bound import add_detumble_bound
 from ffr.loop.timeseries import TimeSeries, TimeSeriesBuilder
 from ffr.gnc.guidance import Guidance, Reference
 from ffr.plant.interface import HubState, Plant
@@ -268,6 +269,7 @@ def execute(scenario: Scenario, plant: Plant | None = None) -> RunResult:
     summary["safety_clip_ticks"] = guarded.safety_clips
     summary["build_wall_time_s"] = build_wall
     summary.update(scenario_keys(scenario))
+    add_detumble_bound(summary, scenario)
     summary["inertia_report"] = report
     summary["warnings"] = inertia_warnings(report)
     return RunResult(series=series, summary=summary)

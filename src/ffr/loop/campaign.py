@@ -70,6 +70,14 @@ STRATEGIES: tuple[Strategy, ...] = (
              _DETUMBLE_REORIENT, {"strategy": "rate_then_full_state", "law": "indi"}),
 )
 
+#: Our row beside the paper's five: the flexible-aware detumbling law (docs/control.md), rate-only
+#: like the paper's rate control (no angle reference), so it is judged on the rates and the panel.
+OWN_STRATEGIES: tuple[Strategy, ...] = (
+    Strategy("momentum_braking", "Momentum-steered braking [ours]",
+             {"profile": "detumbling", "angle_reference": "none"}, {"strategy": "momentum_braking"}),
+)
+ALL_STRATEGIES = STRATEGIES + OWN_STRATEGIES
+
 #: Initial stack rates (deg/s): key -> (column label, rates).
 INITIAL_RATES: dict[str, tuple[str, tuple[float, float, float]]] = {
     "3.5_all": ("omega = 3.5 deg/s [all axes]", (3.5, 3.5, 3.5)),
@@ -100,7 +108,7 @@ MODEL_FILE_HUB = "model"
 
 
 def stack_parameters(strategy: Strategy, rates_deg_s: Sequence[float], limit_nm: float, duration_s: float,
-                     hub_model: str = "lumped", plant: str = "flexible", model: str = "stack") -> dict[str, dict[str, Any]]:
+                     hub_model: str = "rigid", plant: str = "flexible", model: str = "stack") -> dict[str, dict[str, Any]]:
     """The parameter file (node -> ros__parameters) of one Table 2 run.
 
     On the stack (the default) the run is the paper's, with the stack's gain preset. On any other
@@ -116,6 +124,11 @@ def stack_parameters(strategy: Strategy, rates_deg_s: Sequence[float], limit_nm:
     if model == "stack":
         plant_section.update(hub_model=hub_model, inertia="consistent", panel_elements=1, envisat_elements=5)
         controller["gain_preset"] = "stack"
+    elif strategy.controller.get("strategy") == "momentum_braking":
+        raise CampaignError(
+            f"strategy {strategy.key!r} is not allowed on the model {model!r}: it needs the model's panel "
+            "frequencies (controller_node.panel_frequency_hz, panel_clamped_frequency_hz), which the grid does not "
+            "know; allowed: the paper's strategies (--strategies paper) or model stack")
     else:
         preset = GAIN_PRESETS["stack"]
         controller.update(gain_preset="model", bandwidth_rad_s=preset.bandwidth, damping_ratio=preset.damping,
@@ -132,18 +145,34 @@ def stack_parameters(strategy: Strategy, rates_deg_s: Sequence[float], limit_nm:
 HUB_CHOICES = {"lumped": ("lumped",), "rigid": ("rigid",), "both": ("lumped", "rigid")}
 
 
-def table2_runs(duration_s: float = DEFAULT_DURATION_S, hub_model: str = "lumped", plant: str = "flexible",
-                model: str = "stack") -> list[RunSpec]:
-    """All 60 runs per hub model: 5 strategies x 3 initial rates x (25, 50, 100 N m and 10 N m).
+#: ``--strategies``: the paper's five rows, ours, or all six (the stack's default).
+STRATEGY_CHOICES = ("all", "paper", "ours")
 
-    ``hub_model`` is ``lumped``, ``rigid`` or ``both`` (120 runs). Run ids read
-    ``<hub>__<strategy>__<rates>__<limit>Nm``.
+
+def strategy_rows(strategies: str, model: str = "stack") -> tuple[Strategy, ...]:
+    """The rows of ``--strategies`` (``all`` on a model file: the paper's five, ours needs panel data)."""
+    if strategies not in STRATEGY_CHOICES:
+        raise CampaignError(f"--strategies {strategies!r} is not allowed; allowed: {', '.join(STRATEGY_CHOICES)}")
+    if strategies == "paper" or (strategies == "all" and model != "stack"):
+        return STRATEGIES
+    return OWN_STRATEGIES if strategies == "ours" else ALL_STRATEGIES
+
+
+def table2_runs(duration_s: float = DEFAULT_DURATION_S, hub_model: str = "rigid", plant: str = "flexible",
+                model: str = "stack", strategies: str = "all") -> list[RunSpec]:
+    """Per hub model 12 runs per strategy: 3 initial rates x (25, 50, 100 N m and 10 N m).
+
+    The paper's five strategies give its 60 runs per hub model (45 of Table 2 and the 15 at 10 N m);
+    ``strategies`` ``all`` adds our row (72 on the stack), ``ours`` runs it alone. ``hub_model`` is
+    ``rigid`` (the default), ``lumped`` (the paper's point masses, Eqs. 21-23) or ``both``. Run ids
+    read ``<hub>__<strategy>__<rates>__<limit>Nm``.
     """
     if hub_model not in HUB_CHOICES:
         raise CampaignError(f"--hub-model {hub_model!r} is not allowed; allowed: {', '.join(HUB_CHOICES)}")
+    rows = strategy_rows(strategies, model)
     runs = []
     for hub in (HUB_CHOICES[hub_model] if model == "stack" else (MODEL_FILE_HUB,)):
-        for strategy in STRATEGIES:
+        for strategy in rows:
             for rates_key, (_, rates) in INITIAL_RATES.items():
                 for limit in (SENSITIVITY_LIMIT_NM,) + TORQUE_LIMITS_NM:
                     run_id = f"{hub}__{strategy.key}__{rates_key}__{limit:g}Nm"
@@ -181,12 +210,46 @@ class CampaignRun:
                 "hub_model": self.hub_model, "summary": self.summary}
 
 
+#: The campaign's panel judgement (m): every panel tip within this of its undeformed shape over the
+#: held interval. 10 mm on the 14.2 m Envisat panel is 0.07 % of its length, the issue's target
+#: for the end of a detumbling; it stands in until the run's own appendage criterion
+#: (summary["criteria"]["appendages"]) exists, which is then used instead.
+TIP_THRESHOLD_M = 0.01
+
+
+def panel_tip_check(series: Any, summary: dict[str, Any], threshold_m: float = TIP_THRESHOLD_M) -> dict[str, Any]:
+    """Largest panel tip deflection (norm, any panel) over the held interval, against ``threshold_m``.
+
+    The interval is [settle time, end] of a settled run, else the last ``hold_s`` of the run (the
+    criterion's hold). Keys: ``threshold_m``, ``window_start_s``, ``max_tip_m``, ``final_tip_m``,
+    ``max_elastic_energy_j`` (same window), ``met``. A rigid plant has no panels: met, 0 m.
+    """
+    t = np.asarray(series.t)
+    hold = float((summary.get("criterion") or {}).get("hold_s", 60.0))
+    settle = summary.get("settle_time_s")
+    start = float(settle) if summary.get("settled") and settle is not None and math.isfinite(settle) else (
+        float(t[-1]) - hold if len(t) else 0.0)
+    window = t >= start - 1e-9
+    tips = [np.linalg.norm(np.asarray(v), axis=1) for v in series.tip_deflections.values()]
+    tip = np.max(np.vstack(tips), axis=0) if tips else np.zeros(len(t))
+    elastic = np.asarray(series.energies.get("elastic", np.zeros(len(t))))
+    max_tip = float(np.nanmax(tip[window])) if np.any(window) else float("nan")
+    return {
+        "threshold_m": threshold_m, "window_start_s": start, "max_tip_m": max_tip,
+        "final_tip_m": float(tip[-1]) if len(t) else float("nan"),
+        "max_elastic_energy_j": float(np.nanmax(elastic[window])) if np.any(window) else float("nan"),
+        "met": bool(math.isfinite(max_tip) and max_tip < threshold_m),
+    }
+
+
 def execute_run(spec: RunSpec) -> CampaignRun:
     """Run one campaign case in this process; its summary and a decimated series.
 
-    Top-level so that process pools and Dask workers can pickle it.
+    The summary gets ``panel_tip_check`` (from the full series, before decimation). Top-level so
+    that process pools and Dask workers can pickle it.
     """
     result = execute(build_scenario(spec.parameters))
+    result.summary["panel_tip_check"] = panel_tip_check(result.series, result.summary)
     kept = RunResult(series=result.series.decimated(HISTORY_DECIMATION), summary=json_ready(result.summary))
     return CampaignRun(run_id=spec.run_id, strategy=spec.strategy, rates=spec.rates, limit_nm=spec.limit_nm,
                        hub_model=spec.hub_model, result=kept)
@@ -259,14 +322,35 @@ def _fmt(value: Any, digits: int = 3) -> str:
     return str(value)
 
 
+def panel_met(summary: dict[str, Any]) -> bool:
+    """The panel part of the verdict: the run's appendage criterion when it has one, else ``panel_tip_check``."""
+    appendages = (summary.get("criteria") or {}).get("appendages")
+    if isinstance(appendages, dict) and appendages.get("asked"):
+        return bool(appendages.get("met"))
+    check = summary.get("panel_tip_check")
+    return True if check is None else bool(check.get("met"))
+
+
+def bound_infeasible(summary: dict[str, Any]) -> bool:
+    """The detumbling bound plus the hold exceeds the run: no controller can settle in it."""
+    return bool((summary.get("detumble_bound") or {}).get("infeasible"))
+
+
 def verdict(summary: dict[str, Any]) -> str:
-    return "PASS" if summary.get("settled") else "FAIL"
+    """PASS (settled, panel within its threshold), INFEASIBLE (not settled, and the momentum bound
+    says no controller could in this run length) or FAIL."""
+    if summary.get("settled") and panel_met(summary):
+        return "PASS"
+    if not summary.get("settled") and bound_infeasible(summary):
+        return "INFEASIBLE"
+    return "FAIL"
 
 
 CSV_COLUMNS = (
     "run_id", "hub_model", "strategy", "initial_rates", "torque_limit_nm", "result", "settle_time_s",
     "final_rate_error_deg_s", "final_angle_error_deg", "peak_rate_deg_s", "peak_torque_nm", "saturation_fraction",
     "peak_tip_deflection_m", "energy_drift_rel", "sim_time_s", "wall_time_s", "stopped_early", "note",
+    "detumble_bound_s", "settle_to_bound_ratio", "max_tip_in_hold_m",
 )
 
 
@@ -281,13 +365,22 @@ def write_csv(results: Sequence[CampaignRun], path: Path) -> None:
                 s.get("final_rate_error_deg_s"), s.get("final_angle_error_deg"), s.get("peak_rate_deg_s"),
                 s.get("peak_torque_nm"), s.get("saturation_fraction"), s.get("peak_tip_deflection_m"),
                 s.get("energy_drift_rel"), s.get("sim_time_s"), s.get("wall_time_s"), s.get("stopped_early"),
-                s.get("note", ""),
+                s.get("note", ""), s.get("detumble_bound_s"), s.get("settle_to_bound_ratio"),
+                (s.get("panel_tip_check") or {}).get("max_tip_m"),
             ])
 
 
 def _cell(summary: dict[str, Any]) -> str:
+    tip = (summary.get("panel_tip_check") or {}).get("max_tip_m")
+    tip_text = f", tip {tip * 1e3:.1f} mm" if isinstance(tip, float) and math.isfinite(tip) else ""
+    ratio = summary.get("settle_to_bound_ratio")
+    ratio_text = f", {ratio:.2f} x bound" if isinstance(ratio, float) and math.isfinite(ratio) else ""
+    if summary.get("settled") and panel_met(summary):
+        return f"PASS ({_fmt(summary.get('settle_time_s'), 4)} s{ratio_text}{tip_text})"
     if summary.get("settled"):
-        return f"PASS ({_fmt(summary.get('settle_time_s'), 4)} s)"
+        return f"FAIL (panel: rates settled at {_fmt(summary.get('settle_time_s'), 4)} s{tip_text})"
+    if bound_infeasible(summary):
+        return f"INFEASIBLE (bound {_fmt(summary.get('detumble_bound_s'), 4)} s + hold > run)"
     if summary.get("stopped_early"):
         return f"FAIL ({summary.get('failure')} at {_fmt(summary.get('stop_time_s'), 3)} s)"
     note = str(summary.get("note", ""))
@@ -309,22 +402,34 @@ def write_markdown(results: Sequence[CampaignRun], path: Path, meta: dict[str, A
         f"Criterion: every axis |omega - omega_R| < {meta['criterion']['rate_tol_deg_s']:g} deg/s and "
         f"|theta - theta_R| < {meta['criterion']['angle_tol_deg']:g} deg (where an angle is commanded), held "
         f"for the last {meta['criterion']['hold_s']:g} s or more. A cell gives the result and the settle "
-        "time, the final rate error, or how and when the run was stopped.",
+        "time, the final rate error, or how and when the run was stopped. PASS also needs every panel tip "
+        f"below {TIP_THRESHOLD_M * 1e3:g} mm over the held interval (the run's appendage criterion where it has "
+        "one); INFEASIBLE: not settled, and the momentum bound plus the hold exceeds the run "
+        "(ffr.loop.momentum_bound). The last row of each table is that bound.",
     ]
     for hub in sorted({r.hub_model for r in results}):
         group = [r for r in results if r.hub_model == hub]
         by_key = {(r.strategy, r.rates, r.limit_nm): r for r in group}
         limits = sorted({r.limit_nm for r in group})
         rate_keys = [k for k in INITIAL_RATES if any(r.rates == k for r in group)]
-        passed = sum(1 for r in group if r.summary.get("settled"))
-        lines += ["", f"## Hub model `{hub}`: {passed} of {len(group)} runs PASS", ""]
+        passed = sum(1 for r in group if verdict(r.summary) == "PASS")
+        infeasible = sum(1 for r in group if verdict(r.summary) == "INFEASIBLE")
+        lines += ["", f"## Hub model `{hub}`: {passed} of {len(group)} runs PASS, {infeasible} INFEASIBLE by the bound", ""]
         lines.append("| strategy | " + " | ".join(f"{INITIAL_RATES[k][0]}, +/-{lim:g} N m" for k in rate_keys for lim in limits) + " |")
         lines.append("|" + " --- |" * (1 + len(rate_keys) * len(limits)))
-        for strategy in STRATEGIES:
+        for strategy in ALL_STRATEGIES:
             cells = [_cell(by_key[(strategy.key, k, lim)].summary) if (strategy.key, k, lim) in by_key else ""
                      for k in rate_keys for lim in limits]
             if any(cells):
                 lines.append(f"| {strategy.label} | " + " | ".join(cells) + " |")
+        bounds = []
+        for k in rate_keys:
+            for lim in limits:
+                found = [r.summary.get("detumble_bound_s") for r in group if r.rates == k and r.limit_nm == lim]
+                value = next((b for b in found if isinstance(b, float)), None)
+                infeasible = any(bound_infeasible(r.summary) for r in group if r.rates == k and r.limit_nm == lim)
+                bounds.append("-" if value is None else f"{value:.1f} s" + (" (> run - hold)" if infeasible else ""))
+        lines.append("| Lower bound \\|H0\\| / \\|T\\|_2 | " + " | ".join(bounds) + " |")
     lines += ["", "## Runs", "",
               "| run | result | settle (s) | final rate err (deg/s) | final angle err (deg) | peak rate (deg/s) | "
               "peak torque (N m) | saturated | peak tip (m) | wall (s) | note |",
@@ -393,12 +498,12 @@ def _select(runs: list[RunSpec], only: str | None) -> list[RunSpec]:
 
 
 def table2(out_dir: Path, workers: int | None = None, scheduler: Any = None, duration_s: float = DEFAULT_DURATION_S,
-           hub_model: str = "lumped", plant: str = "flexible", only: str | None = None,
-           show_progress: bool = True, model: str = "stack") -> dict[str, Any]:
+           hub_model: str = "rigid", plant: str = "flexible", only: str | None = None,
+           show_progress: bool = True, model: str = "stack", strategies: str = "all") -> dict[str, Any]:
     """Run the Table 2 campaign (or the ``only`` subset) and write its outputs; returns the meta record."""
     if not (math.isfinite(duration_s) and duration_s > 0.0):
         raise CampaignError(f"--duration {duration_s!r} is not allowed; allowed: a positive number of seconds")
-    runs = _select(table2_runs(duration_s, hub_model, plant, model), only)
+    runs = _select(table2_runs(duration_s, hub_model, plant, model, strategies), only)
     # check every parameter set before any process starts
     for spec in runs:
         build_scenario(spec.parameters)
@@ -407,8 +512,9 @@ def table2(out_dir: Path, workers: int | None = None, scheduler: Any = None, dur
     wall = time.perf_counter() - start
     meta = {
         "campaign": "table2", "model": model, "hub_model": hub_model if model == "stack" else None,
-        "plant": plant, "duration_s": duration_s,
-        "runs": len(results), "passed": sum(1 for r in results if r.summary.get("settled")),
+        "plant": plant, "duration_s": duration_s, "strategies": strategies,
+        "runs": len(results), "passed": sum(1 for r in results if verdict(r.summary) == "PASS"),
+        "infeasible": sum(1 for r in results if verdict(r.summary) == "INFEASIBLE"),
         "wall_time_s": wall, "executor": f"dask scheduler {scheduler}" if scheduler is not None else
         f"local pool of {workers or os.cpu_count() or 1} processes",
         "criterion": asdict(SettlingCriterion()),
@@ -425,8 +531,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="Dask distributed scheduler address")
     p.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, metavar="S",
                    help=f"simulated seconds per run (default {DEFAULT_DURATION_S:g})")
-    p.add_argument("--hub-model", choices=tuple(HUB_CHOICES), default="lumped",
-                   help="stack hub model: lumped (paper-faithful, Eqs. 21-23, default), rigid, or both (120 runs)")
+    p.add_argument("--hub-model", choices=tuple(HUB_CHOICES), default="rigid",
+                   help="stack hub model: rigid (default: the hub carries the Eq. 20 inertia), lumped (the paper's "
+                        "point masses, Eqs. 21-23: 0.054 kg m^2 about the panel axis, diverges at once), or both")
+    p.add_argument("--strategies", choices=STRATEGY_CHOICES, default="all",
+                   help="rows: all (the paper's five and ours, default), paper, or ours (momentum_braking)")
     p.add_argument("--plant", choices=("flexible", "rigid"), default="flexible", help="plant (default flexible)")
     p.add_argument("--model", default="stack", metavar="MODEL",
                    help="the vehicle: stack (default, the paper's) or any built-in name or model file; "
@@ -445,6 +554,6 @@ def main(argv: Iterable[str] | None = None) -> int:
     if model != "stack" and (model.endswith((".yaml", ".yml")) or "/" in model):
         model = str(Path(model).expanduser().resolve())
     meta = table2(Path(args.out), args.workers, args.scheduler, args.duration, args.hub_model, args.plant,
-                  args.only, not args.no_progress, model)
+                  args.only, not args.no_progress, model, args.strategies)
     print(f"table2: {meta['passed']}/{meta['runs']} runs settled; {meta['wall_time_s']:.0f} s wall; outputs in {args.out}")
     return 0

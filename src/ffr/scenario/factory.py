@@ -240,7 +240,7 @@ def build_controller(params: dict[str, Any] | None, extra_allowed: Iterable[str]
                      model_inertia: np.ndarray | None = None) -> AttitudeController:
     """Control law (with its mode switch) from the ``controller_node`` parameters.
 
-    Keys: strategy (rate_then_full_state | full_state | rate_only), law (pd | ndi | indi),
+    Keys: strategy (rate_then_full_state | full_state | rate_only | momentum_braking), law (pd | ndi | indi),
     gain_preset (chaser | stack | model), model_inertia (3 or 9, kg m^2), bandwidth_rad_s,
     rate_bandwidth_rad_s, damping_ratio, pd_kp, pd_kd, ndi_kp, ndi_kd, indi_kp, indi_kd, rate_kr
     (3 each, overriding the designed gains), pd_feedforward (none | reference),
@@ -328,6 +328,8 @@ def controller_design(params: dict[str, Any] | None, extra_allowed: Iterable[str
     r = _Reader(CONTROLLER_SECTION, params, extra_allowed)
     strategy = r.get("strategy")
     law_name = r.get("law")
+    if strategy == "momentum_braking":
+        return _momentum_braking(r, model_inertia)
     inertia, point = _vehicle_design(r, strategy, model_inertia)
     gains = design_gains(inertia, point.bandwidth, point.damping, point.rate_bandwidth)
     for key in GAIN_KEYS:
@@ -367,6 +369,29 @@ def controller_design(params: dict[str, Any] | None, extra_allowed: Iterable[str
         full_state_from_start=(strategy == "full_state"),
     )
     return controller, record
+
+
+def _momentum_braking(r: _Reader, model_inertia: np.ndarray | None) -> tuple[AttitudeController, dict[str, list[float]]]:
+    """Strategy ``momentum_braking`` (``ffr.gnc.laws.momentum_braking``): its inertia is the preset's, or with
+    ``gain_preset: model`` the file's ``model_inertia`` or the plant model's; its design is the panel's."""
+    from ffr.gnc.laws.momentum_braking import design_momentum_braking
+
+    preset = r.get("gain_preset")
+    if preset != MODEL_PRESET:
+        inertia = r.inertia("model_inertia", GAIN_PRESETS[preset].inertia.tolist())
+    elif r.has("model_inertia"):
+        inertia = r.inertia("model_inertia", None)
+    elif model_inertia is not None:
+        inertia = inertia_tensor(model_inertia, "model_inertia (the plant model's inertia about the hub)")
+    else:
+        raise ParameterError(
+            "controller_node.gain_preset = 'model' needs the model's inertia (the plant model's, passed by the caller, "
+            "or controller_node.model_inertia); neither was given; allowed: controller_node.model_inertia as 3 "
+            "principal moments or 9 numbers (row major), kg m^2, or gain_preset stack")
+    return design_momentum_braking(
+        inertia, preset, r.array("torque_limit_nm"), 1.0 / r.get("control_rate_hz"),
+        r.get("panel_frequency_hz"), r.get("panel_clamped_frequency_hz"),
+        r.get("rate_bandwidth_rad_s") if r.has("rate_bandwidth_rad_s") else None, r.get("momentum_steering"))
 
 
 def build_saturation(params: dict[str, Any] | None) -> Saturation:

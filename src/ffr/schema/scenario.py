@@ -33,7 +33,7 @@ TIMING_MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold_last", "zero_torque", "stop")
 PROFILES = ("synchronisation", "detumbling", "detumbling_reorientation", "reorientation", "hold", "slew", "rate_track")
 LAWS = ("pd", "ndi", "indi")
-STRATEGIES = ("rate_then_full_state", "full_state", "rate_only")
+STRATEGIES = ("rate_then_full_state", "full_state", "rate_only", "momentum_braking")
 GAIN_PRESETS = ("chaser", "stack", "model")
 RATE_ERROR_METRICS = ("max_abs", "norm")
 
@@ -220,7 +220,8 @@ GUIDANCE_SECTION = Section(GUIDANCE_NODE, (
 _GAIN = dict(kind="vector", lengths=(3,), low=0.0, high=1e12, low_open=True,
              default_note="designed from model_inertia, bandwidth and damping (docs/control.md)")
 CONTROLLER_SECTION = Section(CONTROLLER_NODE, (
-    Key("strategy", "choice", "control strategy", default="rate_then_full_state", choices=STRATEGIES),
+    Key("strategy", "choice", "control strategy (momentum_braking: shaped, momentum-steered detumbling with a "
+        "panel-damping rate loop, docs/control.md)", default="rate_then_full_state", choices=STRATEGIES),
     Key("law", "choice", "full-state control law", default="indi", choices=LAWS),
     Key("gain_preset", "choice", "vehicle design point of the gains (inertia, bandwidths, thresholds): the "
         "paper's chaser or stack, or model (the plant model's inertia with the bandwidths, damping and thresholds "
@@ -253,6 +254,17 @@ CONTROLLER_SECTION = Section(CONTROLLER_NODE, (
     Key("return_threshold_deg_s", "float", "rate error above which rate control returns (above the switch "
         "threshold)", "deg/s", low=0.0, high=MAX_RATE_DEG_S, low_open=True,
         default_note="the gain preset's; required with gain_preset model and strategy rate_then_full_state"),
+    Key("panel_frequency_hz", "float", "momentum_braking: first panel bending frequency of the vehicle (free "
+        "hub; `ffr-sim modes`): one period is the torque ramp", "Hz", low=0.0, high=100.0, low_open=True,
+        default_note="the stack's 0.0669 Hz with gain_preset stack; required otherwise",
+        why="above 100 Hz the 100 Hz control cannot shape the torque for it"),
+    Key("panel_clamped_frequency_hz", "float", "momentum_braking: the same panel's frequency with its root "
+        "clamped (the zero of torque -> hub rate); with panel_frequency_hz it places the rate loop for panel "
+        "damping", "Hz", low=0.0, high=100.0, low_open=True,
+        default_note="the stack's 0.0611 Hz with gain_preset stack; required otherwise",
+        why="must be below panel_frequency_hz"),
+    Key("momentum_steering", "bool", "momentum_braking: steer the momentum through the axis of least inertia "
+        "onto a diagonal of the torque box", default=True),
     Key("torque_limit_nm", "vector", "actuator torque limit per body axis, or one for all", "N m", default=50.0,
         lengths=(3,), scalar_ok=True, low=0.0, high=math.inf, low_open=True, allow_inf=True),
     Key("control_rate_hz", "float", "control rate (its period is whole plant steps)", "Hz", default=100.0,

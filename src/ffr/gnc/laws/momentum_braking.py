@@ -1,0 +1,327 @@
+"""Detumbling of a vehicle with flexible panels: shaped, momentum-steered braking into a rate loop
+placed for panel damping (strategy ``momentum_braking``; design in docs/control.md).
+
+The law works on the angular momentum estimate H = J (omega - omega_R) of the rigid vehicle
+(J the model inertia tensor, the panels included) and has three parts:
+
+1. **Braking with a torque-rate limit.** On each body axis i the demand is
+
+       m_i = -sign(H_i) min(T_i, sqrt(2 a_i |H_i|), omega_r |H_i|),   a_i = T_i / T_r,
+
+   T_i the actuator limit, T_r the shaping time (one period of the first panel mode). Far from
+   rest the axis brakes at its full torque, the corner of the torque box that maximises
+   -H . M (d|H|/dt = H_hat . M, so no torque brakes faster at that instant). The square-root
+   branch is the switching curve of a torque that falls linearly to zero in T_r exactly when
+   H_i reaches zero (constant torque rate a_i), and the linear branch near rest is the rate loop
+   M = -K_r omega with K_r = J omega_r. Every command is then slew-limited to a_i (the applied
+   torque of the last tick plus at most a_i dt), so the torque starts, reverses and ends on
+   ramps of T_r: a ramp that lasts one period of a mode leaves that mode no residual vibration
+   (the ramp's spectrum has its first zero at 1/T_r), while a step leaves the full quasi-static
+   deflection ringing.
+2. **Momentum steering through the axis of least inertia** (s; y on the stack). With each of the
+   two other axes (a, b) braking at its limit, the time each still needs, tau_i = |H_i| / T_i,
+   falls at 1 s/s, and the axis that finishes first leaves the other to brake alone. A small
+   momentum on s makes H precess about s in the body (the gyroscopic term -omega x H, affine in
+   H_s for a diagonal J) and moves momentum between a and b; the law commands the H_s that
+   drives the imbalance dtau = tau_a - tau_b to zero with time constant ``steer_time_s``:
+
+       H_s* = -dtau / (steer_time_s * (g . dG/dH_s)),   g = grad(dtau), G(H) = -(J^-1 H) x H,
+
+   clipped to J_s ``steer_rate_limit`` and faded out when either axis is within T_r of its end.
+   Axis s brakes (H_s - H_s*) with the law of part 1. The bound |H| / ||T||_2
+   (``ffr.loop.momentum_bound``) is reached only with H on a diagonal of the box; holding H on
+   the diagonal of the (a, b) face, which steering does, gives |H_ab| / sqrt(T_a^2 + T_b^2).
+3. **Rate loop placed for panel damping.** The linear branch's bandwidth omega_r is the gain of
+   direct rate feedback that damps the first panel mode most: for a hub with one flexible mode,
+   pole omega_p (the panel on the free hub) and zero omega_z (the panel clamped at its root),
+   the closed loop s^3 + g s^2 + omega_p^2 s + g omega_z^2 = 0 (g = K_r / J) damps the mode most,
+   by about (omega_p - omega_z) / (2 omega_z), at g = omega_p sqrt(omega_p / omega_z)
+   (``panel_damping_bandwidth``).
+
+Parts 1 and 3 act per body axis; part 2 assumes principal body axes (the stack's Eq. 20 tensor is
+diagonal) and is skipped when the steering sensitivity vanishes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ffr.errors import ControlLawError
+from ffr.gnc.guidance import Reference
+from ffr.gnc.laws.pd import gain_vector, model_inertia_matrix
+from ffr.plant.interface import HubState
+
+
+def panel_damping_bandwidth(panel_hz: float, clamped_hz: float) -> float:
+    """Rate-loop bandwidth g = K_r / J (rad/s) that damps a panel mode most, and only that.
+
+    For direct rate feedback M = -K_r omega on a hub carrying one flexible mode, with omega_p
+    the mode's frequency on the free vehicle (the pole of torque -> hub rate) and omega_z the
+    panel's frequency with its root clamped (the zero), the characteristic polynomial is
+    s (s^3 + g s^2 + omega_p^2 s + g omega_z^2); the flexible pair's damping is largest,
+    about (omega_p - omega_z) / (2 omega_z), at g = omega_p sqrt(omega_p / omega_z)
+    (Preumont, Vibration Control of Active Structures, the collocated root locus).
+
+    Raises:
+        ControlLawError: unless 0 < clamped_hz < panel_hz (a hub-attached panel rings faster
+            than the same panel clamped).
+    """
+    if not (math.isfinite(panel_hz) and math.isfinite(clamped_hz) and 0.0 < clamped_hz < panel_hz):
+        raise ControlLawError(
+            f"panel frequencies must satisfy 0 < clamped ({clamped_hz!r} Hz) < free ({panel_hz!r} Hz)")
+    wp, wz = 2.0 * math.pi * panel_hz, 2.0 * math.pi * clamped_hz
+    return wp * math.sqrt(wp / wz)
+
+
+def panel_mode_damping(bandwidth: float, panel_hz: float, clamped_hz: float) -> float:
+    """Damping ratio of the panel pair under rate feedback of bandwidth g (roots of the cubic above)."""
+    wp, wz = 2.0 * math.pi * panel_hz, 2.0 * math.pi * clamped_hz
+    roots = np.roots([1.0, bandwidth, wp**2, bandwidth * wz**2])
+    pair = roots[np.argmax(np.abs(roots.imag))]
+    return float(-pair.real / abs(pair))
+
+
+def _wrap(angle: float) -> float:
+    """The angle in (-pi, pi]."""
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def _signed_ramp_law(value: np.ndarray, limit: np.ndarray, slew: np.ndarray, bandwidth: float) -> np.ndarray:
+    """-sign(x) min(T, sqrt(2 a |x|), omega_r |x|) per axis (x a momentum in N m s)."""
+    mag = np.abs(value)
+    demand = np.minimum(np.minimum(limit, np.sqrt(2.0 * slew * mag)), bandwidth * mag)
+    return -np.sign(value) * demand
+
+
+class MomentumBrakingController:
+    """Shaped, momentum-steered braking with a panel-damping rate loop (module docstring).
+
+    Args:
+        model_inertia: the vehicle's inertia tensor J (3 or 3x3), kg m^2.
+        torque_limit: per-axis actuator limit T (scalar or 3), N m, finite.
+        shaping_time_s: T_r, one period of the first panel mode, s.
+        rate_bandwidth: omega_r of the terminal rate loop, rad/s.
+        control_dt: the control period, s (the slew limit per tick is a dt).
+        steering: steer the momentum through the axis of least inertia (default True).
+        steer_time_s: time constant of the steering, s.
+        steer_rate_limit: largest precession rate the steering commands, rad/s.
+    """
+
+    mode = "rate"
+
+    def __init__(self, model_inertia: np.ndarray, torque_limit: float | np.ndarray, shaping_time_s: float,
+                 rate_bandwidth: float, control_dt: float, steering: bool = True, steer_time_s: float = 20.0,
+                 steer_rate_limit: float = 0.01, shape_steering_axis: bool = True, damping_reserve: float = 0.1,
+                 observer_bandwidth: float | None = None) -> None:
+        self.model_inertia = model_inertia_matrix(model_inertia)
+        self.inverse_inertia = np.linalg.inv(self.model_inertia)
+        self.torque_limit = gain_vector(torque_limit, "torque_limit")
+        for name, value in (("shaping_time_s", shaping_time_s), ("rate_bandwidth", rate_bandwidth),
+                            ("control_dt", control_dt), ("steer_time_s", steer_time_s),
+                            ("steer_rate_limit", steer_rate_limit)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ControlLawError(f"{name} must be a finite positive number; got {value!r}")
+        self.shaping_time_s = float(shaping_time_s)
+        self.rate_bandwidth = float(rate_bandwidth)
+        self.control_dt = float(control_dt)
+        self.slew = self.torque_limit / self.shaping_time_s          # a_i, N m/s
+        self.steering = bool(steering)
+        if not (0.0 <= damping_reserve < 1.0):
+            raise ControlLawError(f"damping_reserve must be in [0, 1); got {damping_reserve!r}")
+        self.damping_reserve = float(damping_reserve)
+        # the rigid-body observer follows the measurement well below the panel mode (a quarter of
+        # the rate-loop bandwidth, which sits near the panel frequency), so its residual is the panel's
+        self.observer_bandwidth = float(observer_bandwidth) if observer_bandwidth else 0.25 * self.rate_bandwidth
+        self.damping_gain = np.diag(self.model_inertia) * self.rate_bandwidth
+        self.shape_steering_axis = bool(shape_steering_axis)
+        self.steer_time_s = float(steer_time_s)
+        self.steer_rate_limit = float(steer_rate_limit)
+        diag = np.diag(self.model_inertia)
+        self.steer_axis = int(np.argmin(diag))
+        self.brake_axes = tuple(int(i) for i in np.argsort(diag)[1:])
+        self.reset()
+
+    def reset(self) -> None:
+        """Start from zero applied torque (the first ramp starts at the first tick)."""
+        self.torque_previous_B = np.zeros(3)
+        self.brake_previous_B = np.zeros(3)
+        self.omega_model: np.ndarray | None = None
+        self.steer_momentum = 0.0
+        self.target_angle: float | None = None
+        self.steer_fade = 0.0
+
+    def record_applied(self, torque_applied_B: np.ndarray) -> None:
+        """The torque the plant holds over the next period: the start of the next slew step."""
+        torque = np.asarray(torque_applied_B, dtype=float)
+        if torque.shape != (3,) or not np.all(np.isfinite(torque)):
+            raise ControlLawError(f"torque_applied_B must be a finite 3-vector in N m; got {torque_applied_B!r}")
+        self.torque_previous_B = torque.copy()
+
+    def momentum(self, state: HubState, ref: Reference) -> np.ndarray:
+        """H = J (omega - omega_R), N m s, body axes (the rigid vehicle's momentum relative to the reference)."""
+        return self.model_inertia @ (state.omega_BN_B - ref.omega_RN_R)
+
+    def precession(self, h: np.ndarray) -> tuple[float, float, float]:
+        """(psi, c0, c1): the angle of H in the braking face and d psi/dt = c0 + c1 H_s.
+
+        psi = atan2(H_b / T_b, H_a / T_a), so the face diagonals, where both braking axes need
+        the same time, are at pi/4 + k pi/2. c1 is the precession per unit H_s from the
+        gyroscopic term G(H) = -(J^-1 H) x H (affine in H_s for a diagonal J), c0 the turn that
+        the last applied torque gives (the corner torque turns H away from a diagonal).
+        """
+        a, b = self.brake_axes
+        s = self.steer_axis
+        ta, tb = self.torque_limit[a], self.torque_limit[b]
+        ua, ub = h[a] / ta, h[b] / tb
+        norm2 = ua * ua + ub * ub
+        if norm2 <= 0.0:
+            return 0.0, 0.0, 0.0
+        e_s = np.zeros(3)
+        e_s[s] = 1.0
+        h_perp = h.copy()
+        h_perp[s] = 0.0
+        d_gyro = -(np.cross(self.inverse_inertia @ e_s, h_perp) + np.cross(self.inverse_inertia @ h_perp, e_s))
+        c1 = (ua * d_gyro[b] / tb - ub * d_gyro[a] / ta) / norm2
+        m = self.torque_previous_B
+        c0 = (ua * m[b] / tb - ub * m[a] / ta) / norm2
+        return math.atan2(ub, ua), float(c0), float(c1)
+
+    def steering_momentum(self, h: np.ndarray) -> float:
+        """H_s* (N m s) that turns H onto a diagonal of the braking face (module docstring, part 2).
+
+        The target diagonal is the one nearest to where the precession would stop if H_s were
+        braked at the full torque now (psi + p |p| / (2 |c1| T_s), p = c1 H_s the precession
+        rate), kept until that stopping angle is more than 50 deg from it (hysteresis). The
+        precession rate commanded is the stopping curve towards it, sqrt(|c1| T_s |dpsi|) (half
+        the authority, for margin), at most |dpsi| / steer_time_s and steer_rate_limit.
+        """
+        a, b = self.brake_axes
+        s = self.steer_axis
+        t_a, t_b = abs(h[a]) / self.torque_limit[a], abs(h[b]) / self.torque_limit[b]
+        # time to go with H on the face diagonal; steering fades out over the last two ramps
+        t_diag = math.hypot(t_a, t_b) / math.sqrt(2.0)
+        fade = min(1.0, max(0.0, t_diag / self.shaping_time_s - 1.0))
+        self.steer_fade = fade if self.steering else 0.0
+        if not self.steering or fade == 0.0:
+            self.target_angle = None
+            return 0.0
+        psi, c0, c1 = self.precession(h)
+        authority = abs(c1) * self.torque_limit[s]            # rad/s^2 of precession at full H_s torque
+        if authority < 1e-9:
+            return 0.0
+        rate = c1 * h[s]
+        stop = psi + rate * abs(rate) / (2.0 * authority)
+        nearest = math.pi / 4.0 + (math.pi / 2.0) * math.floor((stop - math.pi / 4.0) / (math.pi / 2.0) + 0.5)
+        if self.target_angle is None or abs(_wrap(stop - self.target_angle)) > math.radians(50.0):
+            self.target_angle = nearest
+        error = _wrap(self.target_angle - psi)
+        wanted = math.copysign(min(math.sqrt(authority * abs(error)), abs(error) / self.steer_time_s,
+                                   self.steer_rate_limit), error)
+        limit = self.model_inertia[s, s] * self.steer_rate_limit * 2.0
+        return fade * float(np.clip((wanted - c0) / c1, -limit, limit))
+
+    def panel_rate(self, state: HubState) -> np.ndarray:
+        """The hub rate not explained by the rigid vehicle (rad/s): the panel's share.
+
+        A rigid-body model of the vehicle, driven by the applied torque and pulled towards the
+        measured rate at ``observer_bandwidth`` (well below the panel mode), follows the slow
+        braking; the measured rate minus its prediction is the oscillation the panels put on the hub.
+        """
+        omega = state.omega_BN_B
+        if self.omega_model is None:
+            self.omega_model = omega.copy()
+        j = self.model_inertia
+        w = self.omega_model
+        predicted = w + self.control_dt * (self.inverse_inertia @ (self.torque_previous_B - np.cross(w, j @ w)))
+        residual = omega - predicted
+        self.omega_model = predicted + self.control_dt * self.observer_bandwidth * residual
+        return residual
+
+    def compute(self, state: HubState, ref: Reference, t: float) -> np.ndarray:
+        """Commanded body torque, N m: the slew-limited braking demand plus the panel damping, within T."""
+        h = self.momentum(state, ref)
+        self.steer_momentum = self.steering_momentum(h)
+        error = h.copy()
+        error[self.steer_axis] -= self.steer_momentum
+        brake_limit = self.torque_limit * (1.0 - self.damping_reserve)
+        demand = _signed_ramp_law(error, brake_limit, self.slew, self.rate_bandwidth)
+        if self.target_angle is not None and self.steer_fade > 0.0:
+            # while steering, brake towards the corner of the target diagonal: the precession
+            # carries H there, and a braking axis that followed the present sign of its H would
+            # have to reverse (a 2 T ramp) after the turn
+            a, b = self.brake_axes
+            corner = {a: math.cos(self.target_angle), b: math.sin(self.target_angle)}
+            for i, c in corner.items():
+                demand[i] = ((1.0 - self.steer_fade) * demand[i]
+                             - self.steer_fade * brake_limit[i] * math.copysign(1.0, c))
+        step = self.slew * self.control_dt
+        if not self.shape_steering_axis:
+            # the steering axis is the panel's long axis on the stack: its torque twists the panel
+            # (torsion at 25.6 Hz) and does not bend it directly
+            step[self.steer_axis] = np.inf
+        brake = self.brake_previous_B + np.clip(demand - self.brake_previous_B, -step, step)
+        self.brake_previous_B = brake
+        damping = -self.damping_gain * self.panel_rate(state)
+        return np.clip(brake + damping, -self.torque_limit, self.torque_limit)
+
+
+#: Panel frequencies of the built-in vehicles (Hz): (free, clamped). The stack's first bending modes
+#: are at 0.06685 and 0.06704 Hz (`ffr-sim modes stack`, x- and z-bending of Envisat's panel on the
+#: free stack); its 14.2 m panel clamped at the root bends at 0.0611 Hz (Euler-Bernoulli,
+#: (1.8751^2 / 2 pi) sqrt(E I / (rho A L^4)) with E I = 11 543 N m^2, rho A = 23.8 kg/m).
+PANEL_PRESETS: dict[str, tuple[float, float]] = {"stack": (0.0669, 0.0611)}
+
+
+def design_momentum_braking(inertia: np.ndarray, preset: str, torque_limit: np.ndarray, control_dt: float,
+                            panel_hz: float | None, clamped_hz: float | None, rate_bandwidth: float | None,
+                            steering: bool) -> tuple[MomentumBrakingController, dict[str, list[float]]]:
+    """The law of strategy ``momentum_braking`` and the design it uses (for the run summaries).
+
+    The shaping time is one period of the panel, 1 / panel_hz; the rate-loop bandwidth is
+    ``panel_damping_bandwidth(panel_hz, clamped_hz)`` unless ``rate_bandwidth`` is given. The
+    frequencies default to ``PANEL_PRESETS[preset]``.
+
+    Raises:
+        ParameterError: naming ``controller_node.<key>`` when a frequency is missing (a preset
+            without panel data) or the pair is not 0 < clamped < free, or a torque limit is infinite.
+    """
+    from ffr.errors import ParameterError
+
+    defaults = PANEL_PRESETS.get(preset)
+    if panel_hz is None or clamped_hz is None:
+        if defaults is None:
+            missing = "panel_frequency_hz" if panel_hz is None else "panel_clamped_frequency_hz"
+            raise ParameterError(
+                f"controller_node.{missing} is required with strategy 'momentum_braking' and gain_preset {preset!r}; "
+                f"allowed: the panel's first bending frequency in Hz (free vehicle: `ffr-sim modes`; clamped root: "
+                f"the cantilever's), or gain_preset {', '.join(PANEL_PRESETS)}")
+        panel_hz = defaults[0] if panel_hz is None else panel_hz
+        clamped_hz = defaults[1] if clamped_hz is None else clamped_hz
+    if not clamped_hz < panel_hz:
+        raise ParameterError(
+            f"controller_node.panel_clamped_frequency_hz = {clamped_hz!r} is not allowed; allowed: a frequency below "
+            f"panel_frequency_hz = {panel_hz!r} (a panel on a free hub rings faster than the same panel clamped)")
+    limits = np.asarray(torque_limit, dtype=float)
+    limits = np.full(3, float(limits)) if limits.ndim == 0 else limits
+    if not np.all(np.isfinite(limits)):
+        raise ParameterError(
+            f"controller_node.torque_limit_nm = {limits.tolist()!r} is not allowed with strategy 'momentum_braking'; "
+            "allowed: finite limits (the braking law commands the limit and ramps at limit / panel period)")
+    bandwidth = panel_damping_bandwidth(panel_hz, clamped_hz) if rate_bandwidth is None else float(rate_bandwidth)
+    shaping = 1.0 / panel_hz
+    law = MomentumBrakingController(inertia, limits, shaping, bandwidth, control_dt, steering=steering)
+    j = model_inertia_matrix(inertia)
+    record = {
+        "rate_kr": (np.diag(j) * bandwidth).tolist(),
+        "model_inertia_kg_m2": j.reshape(9).tolist(),
+        "design_inertia_kg_m2": np.diag(j).tolist(),
+        "rate_bandwidth_rad_s": [bandwidth],
+        "panel_frequency_hz": [float(panel_hz)],
+        "panel_clamped_frequency_hz": [float(clamped_hz)],
+        "shaping_time_s": [shaping],
+        "panel_damping_ratio": [panel_mode_damping(bandwidth, panel_hz, clamped_hz)],
+        "momentum_steering": [1.0 if steering else 0.0],
+    }
+    return law, record
