@@ -113,8 +113,9 @@ class MomentumBrakingController:
 
     def __init__(self, model_inertia: np.ndarray, torque_limit: float | np.ndarray, shaping_time_s: float,
                  rate_bandwidth: float, control_dt: float, steering: bool = True, steer_time_s: float = 20.0,
-                 steer_rate_limit: float = 0.01, shape_steering_axis: bool = True, damping_reserve: float = 0.1,
-                 observer_bandwidth: float | None = None) -> None:
+                 steer_rate_limit: float = 0.02, shape_steering_axis: bool = True, damping_reserve: float = 0.3,
+                 observer_bandwidth: float | None = None, rise_factor: float = 4.0,
+                 corner_target: bool = False) -> None:
         self.model_inertia = model_inertia_matrix(model_inertia)
         self.inverse_inertia = np.linalg.inv(self.model_inertia)
         self.torque_limit = gain_vector(torque_limit, "torque_limit")
@@ -135,6 +136,10 @@ class MomentumBrakingController:
         # the rate-loop bandwidth, which sits near the panel frequency), so its residual is the panel's
         self.observer_bandwidth = float(observer_bandwidth) if observer_bandwidth else 0.25 * self.rate_bandwidth
         self.damping_gain = np.diag(self.model_inertia) * self.rate_bandwidth
+        if not (math.isfinite(rise_factor) and rise_factor >= 1.0):
+            raise ControlLawError(f"rise_factor must be a finite number >= 1; got {rise_factor!r}")
+        self.rise_factor = float(rise_factor)
+        self.corner_target = bool(corner_target)
         self.shape_steering_axis = bool(shape_steering_axis)
         self.steer_time_s = float(steer_time_s)
         self.steer_rate_limit = float(steer_rate_limit)
@@ -147,6 +152,7 @@ class MomentumBrakingController:
         """Start from zero applied torque (the first ramp starts at the first tick)."""
         self.torque_previous_B = np.zeros(3)
         self.brake_previous_B = np.zeros(3)
+        self.damping_envelope = np.zeros(3)
         self.omega_model: np.ndarray | None = None
         self.steer_momentum = 0.0
         self.target_angle: float | None = None
@@ -245,9 +251,15 @@ class MomentumBrakingController:
         self.steer_momentum = self.steering_momentum(h)
         error = h.copy()
         error[self.steer_axis] -= self.steer_momentum
-        brake_limit = self.torque_limit * (1.0 - self.damping_reserve)
+        damping = -self.damping_gain * self.panel_rate(state)
+        # the braking leaves room for the damping torque: twice its envelope (peak hold decaying over
+        # one shaping time), at most damping_reserve of the limit, so a ringing panel is damped at
+        # once and a quiet one costs the braking nothing
+        decay = math.exp(-self.control_dt / self.shaping_time_s)
+        self.damping_envelope = np.maximum(np.abs(damping), self.damping_envelope * decay)
+        brake_limit = self.torque_limit - np.minimum(self.damping_reserve * self.torque_limit, 2.0 * self.damping_envelope)
         demand = _signed_ramp_law(error, brake_limit, self.slew, self.rate_bandwidth)
-        if self.target_angle is not None and self.steer_fade > 0.0:
+        if self.corner_target and self.target_angle is not None and self.steer_fade > 0.0:
             # while steering, brake towards the corner of the target diagonal: the precession
             # carries H there, and a braking axis that followed the present sign of its H would
             # have to reverse (a 2 T ramp) after the turn
@@ -256,16 +268,22 @@ class MomentumBrakingController:
             for i, c in corner.items():
                 demand[i] = ((1.0 - self.steer_fade) * demand[i]
                              - self.steer_fade * brake_limit[i] * math.copysign(1.0, c))
-        step = self.slew * self.control_dt
+        # slew limits: a torque falls at a = T / T_r (the ramp that leaves the panel still, which the
+        # square-root branch follows to rest) and rises rise_factor times faster (the damping takes
+        # care of what a faster rise excites, with the whole braking left to do it)
+        prev = self.brake_previous_B
+        fall = self.slew * self.control_dt
+        rise = fall * self.rise_factor
+        rising = np.abs(demand) > np.abs(prev)
+        same_sign = np.sign(demand) * np.sign(prev) >= 0.0
+        up = np.where(rising & same_sign, rise, fall)
         if not self.shape_steering_axis:
             # the steering axis is the panel's long axis on the stack: its torque twists the panel
             # (torsion at 25.6 Hz) and does not bend it directly
-            step[self.steer_axis] = np.inf
-        brake = self.brake_previous_B + np.clip(demand - self.brake_previous_B, -step, step)
+            up[self.steer_axis] = np.inf
+        brake = prev + np.clip(demand - prev, -up, up)
         self.brake_previous_B = brake
-        damping = -self.damping_gain * self.panel_rate(state)
         return np.clip(brake + damping, -self.torque_limit, self.torque_limit)
-
 
 #: Panel frequencies of the built-in vehicles (Hz): (free, clamped). The stack's first bending modes
 #: are at 0.06685 and 0.06704 Hz (`ffr-sim modes stack`, x- and z-bending of Envisat's panel on the

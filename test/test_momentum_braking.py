@@ -1,0 +1,173 @@
+"""The flexible-aware detumbling law (strategy momentum_braking) and the momentum bound.
+
+Long studies (the full detumbling, the robustness grid, Table 2) are `ffr-sim detumble-study` and
+`ffr-sim campaign table2`; these tests run reduced cases only.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ffr.errors import ParameterError
+from ffr.gnc.guidance import Reference
+from ffr.gnc.laws.momentum_braking import (
+    PANEL_PRESETS,
+    MomentumBrakingController,
+    panel_damping_bandwidth,
+    panel_mode_damping,
+)
+from ffr.gnc.saturation import Saturation
+from ffr.loop.batch import execute
+from ffr.loop.closed_loop import run_closed_loop
+from ffr.loop.momentum_bound import bound_record, detumble_time_bound
+from ffr.plant.rigid import RigidPlant
+from ffr.plant.sensors import SensorModel
+from ffr.scenario.factory import controller_design
+from ffr.scenario.parameters import build_scenario, load_parameter_file
+
+SCENARIO = Path(__file__).resolve().parents[1] / "params" / "stack_detumbling_momentum_braking.yaml"
+J_STACK = np.diag([130521.0, 27282.0, 134251.0])
+
+
+class _ZeroRate:
+    """The detumbling reference: zero rate, no angle."""
+
+    def observe(self, state) -> None:
+        pass
+
+    def reset(self) -> None:
+        pass
+
+    def reference(self, t: float) -> Reference:
+        return Reference(t=t, omega_RN_R=np.zeros(3), theta_R=np.full(3, np.nan), q_RN=np.array([0.0, 0.0, 0.0, 1.0]),
+                         omega_dot_RN_R=np.zeros(3), phase="detumbling")
+
+
+def test_rate_loop_bandwidth_is_the_one_that_damps_the_panel_most():
+    """panel_damping_bandwidth (g = w_p sqrt(w_p / w_z)) is the maximum of the panel pair's damping
+    over the gain (checked against the roots on a +/-30 % grid), and that damping is the
+    pole-zero estimate (w_p - w_z) / (2 w_z) to 10 % (the estimate is first order in the spacing)."""
+    fp, fz = PANEL_PRESETS["stack"]
+    g = panel_damping_bandwidth(fp, fz)
+    best = panel_mode_damping(g, fp, fz)
+    for factor in (0.7, 0.85, 0.95, 1.05, 1.15, 1.3):
+        assert panel_mode_damping(g * factor, fp, fz) < best
+    assert best == pytest.approx((fp - fz) / (2.0 * fz), rel=0.10)
+    # the paper's preset rate loop (0.03 rad/s) leaves the panel almost undamped
+    assert panel_mode_damping(0.03, fp, fz) < 0.01 < best
+
+
+def test_stack_panel_frequencies_come_from_the_model():
+    """The preset's free-vehicle frequency is the stack's first elastic mode (modal analysis) and the
+    clamped one the Euler-Bernoulli cantilever of Envisat's panel, both to 0.5 % (the preset keeps
+    three digits)."""
+    from ffr.engine.modal_analysis import analyse_modes
+    from ffr.models.model_file import load_model
+
+    fp, fz = PANEL_PRESETS["stack"]
+    analysis = analyse_modes(load_model("stack").simulation(), count=2)
+    assert analysis.frequencies_hz[0] == pytest.approx(fp, rel=5e-3)
+    e_i = 1.71e11 * 0.03**4 / 12.0
+    rho_a, length = 338.0 / 14.2, 14.2
+    clamped = 1.8751**2 / (2.0 * math.pi) * math.sqrt(e_i / (rho_a * length**4))
+    assert clamped == pytest.approx(fz, rel=5e-3)
+
+
+def test_bound_is_reached_only_with_the_momentum_on_the_box_diagonal():
+    """On a spherical rigid body (no gyroscopic turn) with H along (1, 1, 1), the corner torque
+    -T sign(H) is along -H and the stop takes |H| / (sqrt(3) T) (the bound is tight, to the 10 ms
+    sampling); with H along x alone it takes sqrt(3) times the bound (only one axis brakes)."""
+    j = np.eye(3) * 1000.0
+    for direction, expected_ratio in (((1.0, 1.0, 1.0), 1.0), ((1.0, 0.0, 0.0), math.sqrt(3.0))):
+        omega0 = 0.02 * np.asarray(direction) / np.linalg.norm(direction)
+        plant = RigidPlant(j, step=1e-3, omega0_BN_B=omega0)
+        bound = detumble_time_bound(j @ omega0, 5.0)
+        t, dt = 0.0, 0.01
+        while np.linalg.norm(plant.hub_state().omega_BN_B) > 1e-9 and t < 3.0 * bound:
+            h = j @ plant.hub_state().omega_BN_B
+            # the corner, and the last step only what is left (a sampled bang-bang overshoots)
+            torque = -np.minimum(5.0, np.abs(h) / dt) * np.sign(h)
+            plant.advance(torque, dt)
+            t += dt
+        assert t == pytest.approx(expected_ratio * bound, abs=0.02)
+
+
+def test_bound_holds_for_the_law_on_the_rigid_stack():
+    """The law on the rigid stack (3.5 deg/s about all axes, +/-50 N m), first 60 s: the momentum
+    never falls faster than ||T||_2 (the bound's premise, a physical truth for any law), and the law
+    brakes at more than 1.1 T on average (more than one axis at a time, through the precession
+    that turns H in the body in these first seconds: one axis alone would give at most T)."""
+    omega0 = np.deg2rad([3.5, 3.5, 3.5])
+    plant = RigidPlant(J_STACK, step=1e-3, omega0_BN_B=omega0)
+    law = MomentumBrakingController(J_STACK, 50.0, 1.0 / 0.0669, panel_damping_bandwidth(0.0669, 0.0611), 0.01)
+    ts = run_closed_loop(plant, _ZeroRate(), law, Saturation(50.0), SensorModel(), 60.0, 0.01)
+    h = np.linalg.norm(ts.omega @ J_STACK, axis=1)
+    rate = -np.diff(h) / np.diff(ts.t)
+    assert np.max(rate) <= 50.0 * math.sqrt(3.0) * (1.0 + 1e-6)
+    assert (h[0] - h[-1]) / 60.0 > 1.1 * 50.0
+    record = bound_record(J_STACK, omega0, np.full(3, 50.0), math.radians(0.01), 600.0, 60.0)
+    assert record["bound_no_tolerance_s"] == pytest.approx(133.47, abs=0.01)   # the issue's 133.5 s
+    assert not record["infeasible"]
+    assert bound_record(J_STACK, omega0, np.full(3, 10.0), math.radians(0.01), 600.0, 60.0)["infeasible"]
+
+
+def test_torque_is_ramped_and_stays_in_the_box():
+    """From rest of torque, the braking rises at most rise_factor T / T_r per second plus the damping
+    torque, stays within the limit, and the square-root branch brings it to zero with H (no overshoot
+    beyond the rate loop's linear zone): on the rigid stack from 0.5 deg/s the torque ends below
+    1 N m and the rate below 0.01 deg/s within 60 s."""
+    omega0 = np.deg2rad([0.5, 0.5, 0.5])
+    plant = RigidPlant(J_STACK, step=1e-3, omega0_BN_B=omega0)
+    t_r = 1.0 / 0.0669
+    law = MomentumBrakingController(J_STACK, 50.0, t_r, panel_damping_bandwidth(0.0669, 0.0611), 0.01)
+    ts = run_closed_loop(plant, _ZeroRate(), law, Saturation(50.0), SensorModel(), 60.0, 0.01)
+    m = ts.torque_applied
+    assert np.max(np.abs(m)) <= 50.0 + 1e-9
+    slope = np.abs(np.diff(m[:, [0, 2]], axis=0)) / 0.01
+    # rigid plant: the damping torque is only the observer's round-off, so the rise is the slew limit
+    assert np.max(slope) <= law.rise_factor * 50.0 / t_r * 1.01
+    assert np.max(np.abs(m[-1])) < 1.0
+    assert np.max(np.abs(np.rad2deg(ts.omega[-1]))) < 0.01
+
+
+def test_scenario_file_builds_the_law_and_bad_designs_are_refused():
+    """params/stack_detumbling_momentum_braking.yaml builds the law with the stack's panel design
+    (one panel period, the panel-damping bandwidth); a clamped frequency above the free one and a
+    preset without panel data are refused naming the key."""
+    scenario = build_scenario(load_parameter_file(SCENARIO))
+    law = scenario.control.controller
+    assert isinstance(law, MomentumBrakingController)
+    assert law.shaping_time_s == pytest.approx(1.0 / 0.0669)
+    assert law.rate_bandwidth == pytest.approx(panel_damping_bandwidth(0.0669, 0.0611))
+    assert scenario.control.gains["panel_damping_ratio"][0] > 0.04
+    with pytest.raises(ParameterError, match="panel_clamped_frequency_hz"):
+        controller_design({"strategy": "momentum_braking", "gain_preset": "stack",
+                           "panel_frequency_hz": 0.05, "panel_clamped_frequency_hz": 0.06})
+    with pytest.raises(ParameterError, match="panel_frequency_hz is required"):
+        controller_design({"strategy": "momentum_braking", "gain_preset": "chaser"})
+
+
+def test_reduced_flexible_detumbling_with_delay_noise_and_a_softer_panel():
+    """A reduced case on the flexible stack: 0.5 deg/s about all axes, 50 ms sensor delay, rate /
+    angle / acceleration noise, and a panel 20 % below the design frequency (Young's modulus x 0.64),
+    the law designed for the nominal panel. It settles (rates within 0.01 deg/s held 20 s, a shortened
+    hold for the test), no sooner than the bound of its summary, the panel tip ends below 10 mm,
+    and the summary carries the bound and the ratio."""
+    params = copy.deepcopy(load_parameter_file(SCENARIO))
+    plant = params["ffr_plant_node"]["ros__parameters"]
+    plant.update(initial_rates_deg_s=[0.5, 0.5, 0.5], duration_s=80.0, settle_hold_s=20.0,
+                 young_modulus=1.71e11 * 0.64, sensor_delay_ticks=5, sensor_rate_noise_std_deg_s=0.001,
+                 sensor_angle_noise_std_deg=0.002, sensor_accel_noise_std_deg_s2=0.001, sensor_seed=3)
+    result = execute(build_scenario(params))
+    s = result.summary
+    assert s["settled"], s["note"]
+    assert s["detumble_bound_s"] == pytest.approx(133.0 * 0.5 / 3.5, rel=0.02)
+    assert s["settle_time_s"] >= s["detumble_bound_s"]
+    assert s["settle_to_bound_ratio"] == pytest.approx(s["settle_time_s"] / s["detumble_bound_s"])
+    tip = max(float(np.linalg.norm(v[-1])) for v in result.series.tip_deflections.values())
+    assert tip < 0.01
