@@ -159,15 +159,19 @@ def test_reduced_flexible_detumbling_with_delay_noise_and_a_softer_panel():
     hold for the test), no sooner than the bound of its summary, the panel tip ends below 10 mm,
     and the summary carries the bound and the ratio."""
     params = copy.deepcopy(load_parameter_file(SCENARIO))
-    plant = params["ffr_plant_node"]["ros__parameters"]
-    plant.update(initial_rates_deg_s=[0.5, 0.5, 0.5], duration_s=80.0, settle_hold_s=20.0,
+    plant = params["ffr_plant_node"]
+    plant = plant.get("ros__parameters", plant)
+    plant.update(initial_rates_deg_s=[0.5, 0.5, 0.5], duration_s=70.0, settle_hold_s=20.0,
                  young_modulus=1.71e11 * 0.64, sensor_delay_ticks=5, sensor_rate_noise_std_deg_s=0.001,
                  sensor_angle_noise_std_deg=0.002, sensor_accel_noise_std_deg_s2=0.001, sensor_seed=3)
     result = execute(build_scenario(params))
     s = result.summary
     assert s["settled"], s["note"]
-    assert s["detumble_bound_s"] == pytest.approx(133.0 * 0.5 / 3.5, rel=0.02)
+    # (|J omega_0| - ||J||_2 sqrt(3) 0.01 deg/s) / (sqrt(3) 50 N m), the model's J being Eq. 20's to 1e-6
+    h0 = np.linalg.norm(J_STACK @ np.deg2rad([0.5, 0.5, 0.5]))
+    residual = 134251.0 * math.sqrt(3.0) * math.radians(0.01)
+    assert s["detumble_bound_s"] == pytest.approx((h0 - residual) / (math.sqrt(3.0) * 50.0), rel=1e-4)
     assert s["settle_time_s"] >= s["detumble_bound_s"]
     assert s["settle_to_bound_ratio"] == pytest.approx(s["settle_time_s"] / s["detumble_bound_s"])
     tip = max(float(np.linalg.norm(v[-1])) for v in result.series.tip_deflections.values())
-    assert tip < 0.01
+    assert tip < 0.01, s

@@ -49,6 +49,7 @@ import math
 import numpy as np
 
 from ffr.errors import ControlLawError
+from ffr.geometry.attitude import cross3
 from ffr.gnc.guidance import Reference
 from ffr.gnc.laws.pd import gain_vector, model_inertia_matrix
 from ffr.plant.interface import HubState
@@ -188,7 +189,7 @@ class MomentumBrakingController:
         e_s[s] = 1.0
         h_perp = h.copy()
         h_perp[s] = 0.0
-        d_gyro = -(np.cross(self.inverse_inertia @ e_s, h_perp) + np.cross(self.inverse_inertia @ h_perp, e_s))
+        d_gyro = -(cross3(self.inverse_inertia @ e_s, h_perp) + cross3(self.inverse_inertia @ h_perp, e_s))
         c1 = (ua * d_gyro[b] / tb - ub * d_gyro[a] / ta) / norm2
         m = self.torque_previous_B
         c0 = (ua * m[b] / tb - ub * m[a] / ta) / norm2
@@ -240,7 +241,7 @@ class MomentumBrakingController:
             self.omega_model = omega.copy()
         j = self.model_inertia
         w = self.omega_model
-        predicted = w + self.control_dt * (self.inverse_inertia @ (self.torque_previous_B - np.cross(w, j @ w)))
+        predicted = w + self.control_dt * (self.inverse_inertia @ (self.torque_previous_B - cross3(w, j @ w)))
         residual = omega - predicted
         self.omega_model = predicted + self.control_dt * self.observer_bandwidth * residual
         return residual
