@@ -29,6 +29,10 @@ SLOW_TESTS = frozenset({
     ("test_architecture.py", "test_controller_node_imports_no_engine_module"),
     ("test_architecture.py", "test_installed_package_ships_the_builtin_models"),
     ("test_rigid_limit.py", "test_stiff_appendages_converge"),
+    ("test_momentum_braking.py", "test_reduced_flexible_detumbling"),
+    ("test_momentum_braking.py", "test_bound_holds_for_the_law_on_the_rigid_stack"),
+    ("test_momentum_braking.py", "test_torque_is_ramped_and_stays_in_the_box"),
+    ("test_momentum_braking.py", "test_stack_panel_frequencies_come_from_the_model"),
 })
 
 
