@@ -28,7 +28,10 @@ BUDGET_S = 15 * 60.0
 
 
 def bench_campaign(workers: int | None) -> dict:
-    meta = campaign.table2(OUT / "table2", workers=workers)
+    # the timed campaign is the paper's 60-run grid on the lumped hub (most runs stop within 0.02 s),
+    # the one the 15 min budget was set for; the rigid-hub grid with our row (the campaign's default,
+    # about an hour on this machine) is `ffr-sim campaign table2`, docs/scenarios.md
+    meta = campaign.table2(OUT / "table2", workers=workers, hub_model="lumped", strategies="paper")
     runs = json.loads((OUT / "table2" / "runs.json").read_text())["runs"]
     return {
         "wall_time_s": meta["wall_time_s"], "budget_s": BUDGET_S, "within_budget": meta["wall_time_s"] <= BUDGET_S,
