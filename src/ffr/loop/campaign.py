@@ -222,7 +222,10 @@ def panel_tip_check(series: Any, summary: dict[str, Any], threshold_m: float = T
 
     The interval is [settle time, end] of a settled run, else the last ``hold_s`` of the run (the
     criterion's hold). Keys: ``threshold_m``, ``window_start_s``, ``max_tip_m``, ``final_tip_m``,
-    ``max_elastic_energy_j`` (same window), ``met``. A rigid plant has no panels: met, 0 m.
+    ``max_elastic_energy_j`` (same window), ``met`` (max_tip_m below the threshold), and
+    ``settle_time_with_panel_s``: the start of the final interval in which the rate criterion and
+    the tip threshold hold together, when it lasts the hold (NaN otherwise). A rigid plant has no
+    panels: met, 0 m.
     """
     t = np.asarray(series.t)
     hold = float((summary.get("criterion") or {}).get("hold_s", 60.0))
@@ -234,8 +237,23 @@ def panel_tip_check(series: Any, summary: dict[str, Any], threshold_m: float = T
     tip = np.max(np.vstack(tips), axis=0) if tips else np.zeros(len(t))
     elastic = np.asarray(series.energies.get("elastic", np.zeros(len(t))))
     max_tip = float(np.nanmax(tip[window])) if np.any(window) else float("nan")
+    # the settle time with the panel asked too: the start of the final interval in which the rate
+    # criterion and the tip both hold, if it lasts the hold (what the appendage criterion gives)
+    settle_with_panel = float("nan")
+    if len(t):
+        from ffr.loop.closed_loop import SettlingCriterion, settled_mask
+
+        crit = summary.get("criterion") or {}
+        ok = settled_mask(series, SettlingCriterion(**{k: crit[k] for k in ("rate_tol_deg_s", "angle_tol_deg", "hold_s")
+                                                        if k in crit})) & (tip < threshold_m)
+        if ok[-1]:
+            failing = np.flatnonzero(~ok)
+            first = float(t[failing[-1] + 1]) if failing.size else float(t[0])
+            if float(t[-1]) - first >= hold:
+                settle_with_panel = first
     return {
         "threshold_m": threshold_m, "window_start_s": start, "max_tip_m": max_tip,
+        "settle_time_with_panel_s": settle_with_panel,
         "final_tip_m": float(tip[-1]) if len(t) else float("nan"),
         "max_elastic_energy_j": float(np.nanmax(elastic[window])) if np.any(window) else float("nan"),
         "met": bool(math.isfinite(max_tip) and max_tip < threshold_m),
@@ -328,7 +346,23 @@ def panel_met(summary: dict[str, Any]) -> bool:
     if isinstance(appendages, dict) and appendages.get("asked"):
         return bool(appendages.get("met"))
     check = summary.get("panel_tip_check")
-    return True if check is None else bool(check.get("met"))
+    if check is None:
+        return True
+    later = check.get("settle_time_with_panel_s")
+    return bool(check.get("met")) or (isinstance(later, float) and math.isfinite(later))
+
+
+def settle_time_with_panel(summary: dict[str, Any]) -> float:
+    """The settle time with the panel asked too: the run's own when the panel held from it, else the
+    later one of ``panel_tip_check`` (NaN when there is none)."""
+    settle = summary.get("settle_time_s")
+    check = summary.get("panel_tip_check") or {}
+    if not summary.get("settled") or settle is None:
+        return float("nan")
+    if "criteria" in summary or check.get("met", True):
+        return float(settle)
+    later = check.get("settle_time_with_panel_s")
+    return float(later) if isinstance(later, float) else float("nan")
 
 
 def bound_infeasible(summary: dict[str, Any]) -> bool:
@@ -376,7 +410,11 @@ def _cell(summary: dict[str, Any]) -> str:
     ratio = summary.get("settle_to_bound_ratio")
     ratio_text = f", {ratio:.2f} x bound" if isinstance(ratio, float) and math.isfinite(ratio) else ""
     if summary.get("settled") and panel_met(summary):
-        return f"PASS ({_fmt(summary.get('settle_time_s'), 4)} s{ratio_text}{tip_text})"
+        settle = settle_time_with_panel(summary)
+        bound = summary.get("detumble_bound_s")
+        if isinstance(bound, float) and bound > 0.0 and math.isfinite(settle):
+            ratio_text = f", {settle / bound:.2f} x bound"
+        return f"PASS ({_fmt(settle, 4)} s{ratio_text}{tip_text})"
     if summary.get("settled"):
         return f"FAIL (panel: rates settled at {_fmt(summary.get('settle_time_s'), 4)} s{tip_text})"
     if bound_infeasible(summary):
