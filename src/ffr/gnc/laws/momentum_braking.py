@@ -4,39 +4,36 @@ placed for panel damping (strategy ``momentum_braking``; design in docs/control.
 The law works on the angular momentum estimate H = J (omega - omega_R) of the rigid vehicle
 (J the model inertia tensor, the panels included) and has three parts:
 
-1. **Braking with a torque-rate limit.** On each body axis i the demand is
+1. **Braking, shaped.** On each body axis i the demand is
 
-       m_i = -sign(H_i) min(T_i, sqrt(2 a_i |H_i|), omega_r |H_i|),   a_i = T_i / T_r,
+       m_i = -sign(H_i) min(T'_i, sqrt(2 a_i |H_i|), omega_r |H_i|),   a_i = T_i / T_r,
 
-   T_i the actuator limit, T_r the shaping time (one period of the first panel mode). Far from
-   rest the axis brakes at its full torque, the corner of the torque box that maximises
-   -H . M (d|H|/dt = H_hat . M, so no torque brakes faster at that instant). The square-root
-   branch is the switching curve of a torque that falls linearly to zero in T_r exactly when
-   H_i reaches zero (constant torque rate a_i), and the linear branch near rest is the rate loop
-   M = -K_r omega with K_r = J omega_r. Every command is then slew-limited to a_i (the applied
-   torque of the last tick plus at most a_i dt), so the torque starts, reverses and ends on
-   ramps of T_r: a ramp that lasts one period of a mode leaves that mode no residual vibration
-   (the ramp's spectrum has its first zero at 1/T_r), while a step leaves the full quasi-static
-   deflection ringing.
-2. **Momentum steering through the axis of least inertia** (s; y on the stack). With each of the
-   two other axes (a, b) braking at its limit, the time each still needs, tau_i = |H_i| / T_i,
-   falls at 1 s/s, and the axis that finishes first leaves the other to brake alone. A small
-   momentum on s makes H precess about s in the body (the gyroscopic term -omega x H, affine in
-   H_s for a diagonal J) and moves momentum between a and b; the law commands the H_s that
-   drives the imbalance dtau = tau_a - tau_b to zero with time constant ``steer_time_s``:
-
-       H_s* = -dtau / (steer_time_s * (g . dG/dH_s)),   g = grad(dtau), G(H) = -(J^-1 H) x H,
-
-   clipped to J_s ``steer_rate_limit`` and faded out when either axis is within T_r of its end.
-   Axis s brakes (H_s - H_s*) with the law of part 1. The bound |H| / ||T||_2
-   (``ffr.loop.momentum_bound``) is reached only with H on a diagonal of the box; holding H on
-   the diagonal of the (a, b) face, which steering does, gives |H_ab| / sqrt(T_a^2 + T_b^2).
-3. **Rate loop placed for panel damping.** The linear branch's bandwidth omega_r is the gain of
-   direct rate feedback that damps the first panel mode most: for a hub with one flexible mode,
-   pole omega_p (the panel on the free hub) and zero omega_z (the panel clamped at its root),
-   the closed loop s^3 + g s^2 + omega_p^2 s + g omega_z^2 = 0 (g = K_r / J) damps the mode most,
-   by about (omega_p - omega_z) / (2 omega_z), at g = omega_p sqrt(omega_p / omega_z)
-   (``panel_damping_bandwidth``).
+   T_i the actuator limit (T'_i: less the damping reserve of part 3), T_r the shaping time (one
+   period of the first panel mode). Far from rest the axis brakes at its limit, the corner of
+   the torque box that maximises -H . M (d|H|/dt = H_hat . M, so no torque brakes faster at that
+   instant). The square-root branch is the switching curve of a torque that falls at the
+   constant rate a_i to zero exactly when H_i does (a ramp of T_r: a ramp that lasts one period of
+   a mode leaves that mode no residual vibration, its spectrum's first zero being at 1/T_r), and
+   the linear branch near rest is the rate loop M = -K_r omega, K_r = J omega_r. The braking
+   command falls at most a_i per second and rises at most ``rise_factor`` a_i.
+2. **Momentum steering through the axis of least inertia** (s; y on the stack). With the two
+   other axes (a, b) at their limits, each one's time to go |H_i| / T_i falls at 1 s/s, and the
+   axis that finishes first leaves the other to brake alone. A small H_s makes H precess about s
+   in the body (the gyroscopic term G(H) = -(J^-1 H) x H is affine in H_s for a diagonal J): the
+   angle psi = atan2(H_b / T_b, H_a / T_a) obeys d psi/dt = c0 + c1 H_s, and the law commands the
+   H_s that turns psi onto a diagonal of the (a, b) face, where both axes need the same time
+   (``steering_momentum``). Axis s brakes H_s - H_s* with the law of part 1. The bound
+   |H| / ||T||_2 (``ffr.loop.momentum_bound``) needs H on a diagonal of the box; the face
+   diagonal gives |H_ab| / sqrt(T_a^2 + T_b^2).
+3. **Panel damping through the hub rate.** The linear branch's omega_r is the gain of direct rate
+   feedback that damps the first panel mode most: for a hub with one flexible mode, pole omega_p
+   (the panel on the free vehicle) and zero omega_z (the panel clamped at its root), the loop
+   s^3 + g s^2 + omega_p^2 s + g omega_z^2 = 0 (g = K_r / J) damps it most, by about
+   (omega_p - omega_z) / (2 omega_z), at g = omega_p sqrt(omega_p / omega_z)
+   (``panel_damping_bandwidth``). While braking saturates that loop, the same gain acts on the
+   hub rate that a rigid-body model of the vehicle (driven by the applied torque, pulled to the
+   measurement at ``observer_bandwidth``, below the panel) does not explain (``panel_rate``); the
+   braking leaves room for it (twice its envelope, at most ``damping_reserve`` of the limit).
 
 Parts 1 and 3 act per body axis; part 2 assumes principal body axes (the stack's Eq. 20 tensor is
 diagonal) and is skipped when the steering sensitivity vanishes.
@@ -106,8 +103,15 @@ class MomentumBrakingController:
         rate_bandwidth: omega_r of the terminal rate loop, rad/s.
         control_dt: the control period, s (the slew limit per tick is a dt).
         steering: steer the momentum through the axis of least inertia (default True).
-        steer_time_s: time constant of the steering, s.
+        steer_time_s: time constant of the steering near its target, s.
         steer_rate_limit: largest precession rate the steering commands, rad/s.
+        shape_steering_axis: slew-limit the steering axis's torque too (default True; on the stack
+            that torque twists the panel and hardly bends it, the option leaves it unshaped).
+        damping_reserve: largest share of the limit the braking leaves to the panel damping.
+        observer_bandwidth: rad/s (default omega_r / 4).
+        rise_factor: the braking torque rises at most this many times a_i (>= 1).
+        corner_target: while steering, brake towards the corner of the target diagonal rather than
+            with the present sign of H (default False: measured slower on the stack).
     """
 
     mode = "rate"
