@@ -1,18 +1,22 @@
 """The connected-phase campaign of the paper's Table 2 and Figure 12, run across processes.
 
 ``ffr-sim campaign table2 --out DIR [--workers N] [--scheduler ADDRESS] [--duration S]
-[--hub-model lumped|rigid] [--plant flexible|rigid] [--only ID,ID,...]`` runs every combination of
+[--hub-model rigid|lumped|both] [--strategies all|paper|ours] [--plant flexible|rigid]
+[--only ID,ID,...]`` runs every combination of
 
-* five control strategies (the rows of Table 2, ``STRATEGIES``),
+* the paper's five control strategies (the rows of Table 2, ``STRATEGIES``) and ours
+  (``OWN_STRATEGIES``: ``momentum_braking``, docs/control.md),
 * three initial stack rates (3.5 deg/s about all axes, 1.5 deg/s about all axes, 3.5 deg/s
   about z only, ``INITIAL_RATES``),
 * four torque limits: the paper's 25, 50 and 100 N m, and the 10 N m sensitivity case,
 
-on the docked stack (Eq. 20), 60 runs, and writes ``DIR/table2.md``, ``DIR/table2.csv``,
+on the docked stack (Eq. 20) with the rigid hub by default (the lumped hub is the paper's point
+masses, Eqs. 21-23, docs/scenarios.md), 72 runs, and writes ``DIR/table2.md``, ``DIR/table2.csv``,
 ``DIR/runs.json`` and ``DIR/figure12_rate_vs_limit_<hub>.png``. Runs go to a local process pool by
 default, or to a Dask distributed scheduler with ``--scheduler ADDRESS`` (the ``distributed``
 package is imported only then). Each run is judged by the scenario success criterion
-(``ffr.loop.closed_loop.SettlingCriterion``).
+(``ffr.loop.closed_loop.summarise``), the panel (``panel_tip_check``) and the momentum bound
+(``ffr.loop.momentum_bound``): PASS, FAIL or INFEASIBLE (``verdict``).
 """
 
 from __future__ import annotations
