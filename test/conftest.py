@@ -35,6 +35,10 @@ SLOW_TESTS = frozenset({
     ("test_html_report.py", "test_600_s_at_1_khz_report"),
     ("test_html_report.py", "test_report_renders_in_a_headless_browser"),
     ("test_html_report.py", "test_decimated_report_in_the_browser"),
+    ("test_momentum_braking.py", "test_reduced_flexible_detumbling"),
+    ("test_momentum_braking.py", "test_bound_holds_for_the_law_on_the_rigid_stack"),
+    ("test_momentum_braking.py", "test_torque_is_ramped_and_stays_in_the_box"),
+    ("test_momentum_braking.py", "test_stack_panel_frequencies_come_from_the_model"),
 })
 
 
