@@ -1,8 +1,8 @@
 """External flight computers close the loop: run_scenario.sh --no-controller plus a process that
 imports nothing from this repository (test/ros_helpers/external_rate_damper.py: rclpy,
 sensor_msgs/Imu in, geometry_msgs/Vector3Stamped out), and one on Cyclone DDS without ROS. Five
-runs side by side (one module fixture: the runs overlap instead of queueing), each on its own
-domain; with the rclpy stand-in:
+runs side by side (test/ros_helpers/concurrent_runs.py: the runs overlap instead of queueing),
+each on its own domain; with the rclpy stand-in:
 
 - ``reliable_after``: a reliable flight computer started 5 s AFTER the bench (the plant waits at
   its start-up handshake), 5 s simulated; from the same writer it also floods controller/torque
@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import json
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -55,10 +54,11 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
+import concurrent_runs  # noqa: E402
 from scenario_runs import REPO, RunningScenario, run_scenario, write_scenario  # noqa: E402
 
 from ffr_bag.bag_io import open_bag_reader  # noqa: E402
-from ffr_ros.processes import ProcessGroup, domain_id_for, ros_environment  # noqa: E402
+from ffr_ros.processes import ProcessGroup, ros_environment  # noqa: E402
 
 EXTERNAL = Path(__file__).parent / 'ros_helpers' / 'external_rate_damper.py'
 GAIN = 500.0
@@ -81,7 +81,7 @@ CYCLONE_CASES = {  # name: (duration s, run_scenario options, flight computer op
 
 def _run_cyclone_case(name: str, root: Path, results: dict) -> None:
     duration, options, fc_options = CYCLONE_CASES[name]
-    domain = domain_id_for(name)
+    domain = concurrent_runs.domain_for('flight_computer', name)
     params = write_scenario(root / f'{name}.yaml', domain,
                             plant={'duration_s': duration, 'initial_rates_deg_s': [2.0, 2.0, 2.0]})
     env = ros_environment(domain)
@@ -103,7 +103,7 @@ def _run_cyclone_case(name: str, root: Path, results: dict) -> None:
 
 def _run_case(name: str, root: Path, results: dict) -> None:
     duration, _, limit, options, after = CASES[name]
-    domain = domain_id_for(f'flight_computer_{name}')
+    domain = concurrent_runs.domain_for('flight_computer', name)
     params = write_scenario(root / f'{name}.yaml', domain,
                             plant={'duration_s': duration, 'initial_rates_deg_s': [2.0, 2.0, 2.0]},
                             controller={'torque_limit_nm': limit})
@@ -128,17 +128,17 @@ def _run_case(name: str, root: Path, results: dict) -> None:
     results[name] = result
 
 
+def _case(name: str, root: Path, results: dict) -> None:
+    (_run_cyclone_case if name in CYCLONE_CASES else _run_case)(name, root, results)
+
+
+concurrent_runs.register('flight_computer', tuple(CASES) + tuple(CYCLONE_CASES), _case, group='computers')
+
+
 @pytest.fixture(scope='module')
 def runs(tmp_path_factory):
-    root = tmp_path_factory.mktemp('flight_computer')
-    results: dict = {}
-    threads = [threading.Thread(target=_run_case, args=(name, root, results)) for name in CASES]
-    threads += [threading.Thread(target=_run_cyclone_case, args=(name, root, results)) for name in CYCLONE_CASES]
-    for thread in threads:
-        thread.start()
-    for thread in threads:
-        thread.join()
-    return results
+    """The five runs, side by side."""
+    return concurrent_runs.results('flight_computer', tmp_path_factory.getbasetemp() / 'concurrent_runs')
 
 
 def _checked(runs, name):
@@ -242,7 +242,7 @@ def test_cyclone_lockstep_every_tick_applied_exactly(runs):
             target[stamp] = np.array([vec.x, vec.y, vec.z])
     assert len(imu) == 3001 and sorted(imu) == sorted(applied)
     for stamp, omega in imu.items():
-        np.testing.assert_allclose(applied[stamp], np.clip(-GAIN * omega, -LIMIT, LIMIT), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(applied[stamp], np.clip(-GAIN * omega, -50.0, 50.0), rtol=0, atol=1e-12)
     summary = json.loads((run['out'] / 'summary.json').read_text())
     assert summary['controller'] == 'external' and summary['failure'] == ''
 

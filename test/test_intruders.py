@@ -24,19 +24,19 @@ import json
 import re
 import subprocess
 import sys
-import threading
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
+import concurrent_runs  # noqa: E402
 from scenario_runs import REPO, RunningScenario, run_scenario, write_scenario  # noqa: E402
 
 from ffr.loop.batch import execute, load_timeseries  # noqa: E402
 from ffr.scenario.parameters import build_scenario, load_parameter_file  # noqa: E402
 from ffr_bag.bag_io import open_bag_reader  # noqa: E402
-from ffr_ros.processes import ProcessGroup, domain_id_for, ros_environment  # noqa: E402
+from ffr_ros.processes import ProcessGroup, ros_environment  # noqa: E402
 
 HELPERS = Path(__file__).parent / 'ros_helpers'
 VENV_BIN = REPO / '.venv' / 'bin'
@@ -54,7 +54,7 @@ def _intruder_argv(case: str, run_params: Path) -> list[str]:
 
 
 def _run_case(case: str, root: Path, results: dict) -> None:
-    domain = domain_id_for(f'intruder_{case}')
+    domain = concurrent_runs.domain_for('intruders', case)
     params = write_scenario(root / f'{case}.yaml', domain, plant={'duration_s': DURATION_S})
     out = root / case
     result: dict = {'out': out, 'params': params}
@@ -72,17 +72,13 @@ def _run_case(case: str, root: Path, results: dict) -> None:
     results[case] = result
 
 
+concurrent_runs.register('intruders', CASES, _run_case, group='guards')
+
+
 @pytest.fixture(scope='module')
 def cases(tmp_path_factory):
-    """The three intruded runs, side by side, and the batch runner's run of the same file."""
-    root = tmp_path_factory.mktemp('intruders')
-    results: dict = {}
-    threads = [threading.Thread(target=_run_case, args=(case, root, results)) for case in CASES]
-    for thread in threads:
-        thread.start()
-    for thread in threads:
-        thread.join()
-    return results
+    """The three intruded runs, side by side with the network test's run."""
+    return concurrent_runs.results('intruders', tmp_path_factory.getbasetemp() / 'concurrent_runs')
 
 
 @pytest.fixture(scope='module')

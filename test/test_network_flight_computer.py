@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
+import concurrent_runs  # noqa: E402
 from scenario_runs import RUN_SCENARIO, kill_leftovers, script_environment, write_scenario  # noqa: E402
 
 from ffr_bag.bag_io import open_bag_reader  # noqa: E402
-from ffr_ros.processes import domain_id_for  # noqa: E402
 
 EXTERNAL = Path(__file__).parent / 'ros_helpers' / 'external_rate_damper.py'
 GAIN = 500.0
@@ -40,33 +40,38 @@ def _ip(*args: str) -> None:
     subprocess.run(['ip', *args], check=True, capture_output=True)
 
 
-@pytest.fixture(scope='module')
-def namespaces():
+def _namespaces_up() -> str:
+    """Make the two namespaces and their link; '' or why they cannot be made here."""
     if os.geteuid() != 0 or shutil.which('ip') is None:
-        pytest.skip('needs root and iproute2 for network namespaces')
+        return 'needs root and iproute2 for network namespaces'
     try:
         _ip('netns', 'add', BENCH_NS)
         _ip('netns', 'add', FC_NS)
     except subprocess.CalledProcessError as error:
-        pytest.skip(f'network namespaces not allowed here: {error.stderr.decode().strip()}')
+        return f'network namespaces not allowed here: {error.stderr.decode().strip()}'
+    veth_a, veth_b = f'vfa{os.getpid() % 100000}', f'vfb{os.getpid() % 100000}'
+    _ip('link', 'add', veth_a, 'netns', BENCH_NS, 'type', 'veth', 'peer', 'name', veth_b, 'netns', FC_NS)
+    for ns, dev, address in ((BENCH_NS, veth_a, BENCH_IP), (FC_NS, veth_b, FC_IP)):
+        _ip('-n', ns, 'addr', 'add', f'{address}/24', 'dev', dev)
+        _ip('-n', ns, 'link', 'set', dev, 'up', 'multicast', 'on')
+        _ip('-n', ns, 'link', 'set', 'lo', 'up')
+        _ip('-n', ns, 'route', 'add', '224.0.0.0/4', 'dev', dev)  # as on a LAN: multicast leaves by the link
+    return ''
+
+
+def _run_case(name: str, root: Path, results: dict) -> None:
     try:
-        veth_a, veth_b = f'vfa{os.getpid() % 100000}', f'vfb{os.getpid() % 100000}'
-        _ip('link', 'add', veth_a, 'netns', BENCH_NS, 'type', 'veth', 'peer', 'name', veth_b, 'netns', FC_NS)
-        for ns, dev, address in ((BENCH_NS, veth_a, BENCH_IP), (FC_NS, veth_b, FC_IP)):
-            _ip('-n', ns, 'addr', 'add', f'{address}/24', 'dev', dev)
-            _ip('-n', ns, 'link', 'set', dev, 'up', 'multicast', 'on')
-            _ip('-n', ns, 'link', 'set', 'lo', 'up')
-            _ip('-n', ns, 'route', 'add', '224.0.0.0/4', 'dev', dev)  # as on a LAN: multicast leaves by the link
-        yield
+        skip = _namespaces_up()
+        results[name] = {'skip': skip} if skip else {'run': _run(root)}
+    except Exception as error:  # noqa: BLE001 - reported by the test
+        results[name] = {'error': repr(error)}
     finally:
         for ns in (BENCH_NS, FC_NS):
             subprocess.run(['ip', 'netns', 'del', ns], capture_output=True)
 
 
-@pytest.fixture(scope='module')
-def run(namespaces, tmp_path_factory):
-    root = tmp_path_factory.mktemp('network')
-    domain = domain_id_for('network_flight_computer')
+def _run(root: Path):
+    domain = concurrent_runs.domain_for('network', 'network')
     params = write_scenario(root / 'network.yaml', domain,
                             plant={'duration_s': 3.0, 'initial_rates_deg_s': [2.0, 2.0, 2.0]})
     env = script_environment()
@@ -89,6 +94,19 @@ def run(namespaces, tmp_path_factory):
             fc.kill()
             fc.wait()
     return done, out, (root / 'flight_computer.log').read_text(errors='replace')
+
+
+concurrent_runs.register('network', ('network',), _run_case, group='guards')
+
+
+@pytest.fixture(scope='module')
+def run(tmp_path_factory):
+    """The run, side by side with the intruder tests' runs."""
+    result = concurrent_runs.results('network', tmp_path_factory.getbasetemp() / 'concurrent_runs')['network']
+    if 'skip' in result:
+        pytest.skip(result['skip'])
+    assert 'error' not in result, result['error']
+    return result['run']
 
 
 def test_flight_computer_in_another_namespace_closes_the_loop(run):

@@ -186,6 +186,14 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
     energies = _by_tick(collected['energy'], period_ns, t0_ns)
     panels = _by_tick(collected['panels'], period_ns, t0_ns)
     missing_refs = [k for k in ticks if k not in refs]
+    # A run stopped during a tick whose reference never came (the guidance refused its input: an
+    # intruder) ends on that state: the trailing ticks without a reference are left out (the
+    # summary then has fewer ticks than the run: never completed); a gap inside the run is an error.
+    trailing = [k for k in reversed(ticks) if k not in refs]
+    trailing = trailing[:next((i for i, k in enumerate(trailing) if k != ticks[-1 - i]), len(trailing))]
+    if trailing and len(trailing) < len(ticks):
+        ticks = [k for k in ticks if k not in set(trailing)]
+        missing_refs = [k for k in ticks if k not in refs]
     if missing_refs:
         raise RunRecordError(f'bag {str(bag)!r}: ticks {missing_refs[:10]} have no guidance reference')
     applied_msgs = sorted(collected['applied'], key=_stamp_ns)

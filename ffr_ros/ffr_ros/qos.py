@@ -52,7 +52,7 @@ def torque_reader_qos(depth: int, reliability: str) -> QoSProfile:
 class EitherReliability:
     """Two readers of one topic, reliable and best effort, delivering each sample once.
 
-    For a recorder of controller/torque, whose writer may be either kind: a reliable reader never
+    For the recorder of controller/torque, whose writer may be either kind: a reliable reader never
     matches a best-effort writer, and a best-effort reader loses samples of a reliable writer
     under load (measured: 4 of 301 torques missing from a bag on the loaded machine). Both
     readers match a reliable writer, so its samples come twice: the second copy of the same bytes
@@ -63,24 +63,32 @@ class EitherReliability:
     #: Samples remembered for the duplicate check: a second of torques at 1 kHz and more.
     REMEMBERED = 4096
 
-    def __init__(self, node, msg_type, topic: str, callback, depth: int) -> None:
+    def __init__(self, node, msg_type, topic: str, callback, depth: int, event_callbacks=None) -> None:
         from collections import OrderedDict
 
         self._callback = callback
-        self._seen: OrderedDict[bytes, None] = OrderedDict()
+        self._seen: OrderedDict[bytes, int] = OrderedDict()  # bytes -> the reader that had them first
         base = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth), durability=DurabilityPolicy.VOLATILE,
                           reliability=ReliabilityPolicy.RELIABLE)
         best_effort = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth),
                                  durability=DurabilityPolicy.VOLATILE, reliability=ReliabilityPolicy.BEST_EFFORT)
-        self.reliable = node.create_subscription(msg_type, topic, self._on_sample, base, raw=True)
-        self.subscription = node.create_subscription(msg_type, topic, self._on_sample, best_effort, raw=True)
+        # a best-effort writer is incompatible with the reliable reader by design: no warning
+        from rclpy.event_handler import SubscriptionEventCallbacks
+        quiet = SubscriptionEventCallbacks(incompatible_qos=lambda _event: None)
+        self.reliable = node.create_subscription(msg_type, topic, lambda data: self._on_sample(data, 0), base,
+                                                 raw=True, event_callbacks=quiet)
+        self.subscription = node.create_subscription(msg_type, topic, lambda data: self._on_sample(data, 1),
+                                                     best_effort, raw=True, event_callbacks=event_callbacks)
 
-    def _on_sample(self, data: bytes) -> None:
+    def _on_sample(self, data: bytes, reader: int) -> None:
         key = bytes(data)
-        if key in self._seen:
-            del self._seen[key]  # its second copy: forget it, a later equal sample is new
+        first = self._seen.get(key)
+        if first is not None and first != reader:
+            del self._seen[key]  # the other reader's copy of the same sample: forget it
             return
-        self._seen[key] = None
+        # new, or the same bytes again on the same reader (a writer repeating itself): a sample
+        self._seen[key] = reader
+        self._seen.move_to_end(key)
         if len(self._seen) > self.REMEMBERED:
             self._seen.popitem(last=False)
         self._callback(data)
