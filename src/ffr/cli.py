@@ -415,7 +415,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["bag"] and len(argv) >= 2 and not argv[1].startswith("-"):
+    if argv[:2] == ["bag", "markers"]:
         # everything after 'bag markers' belongs to the bag tool (its own --help and options)
         args = argparse.Namespace(func=cmd_bag, bag_command=argv[1], bag_args=argv[2:])
     elif argv[:1] == ["campaign"]:
