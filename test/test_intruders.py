@@ -137,8 +137,10 @@ def test_intruder_detected_within_one_tick_of_its_match(cases, case):
     (discovery runs pair by pair). One control tick in lock-step is one tick's wall time; allowed:
     two ticks' mean wall time of the run plus 10 ms, since the event lands at any point of a tick
     and a loaded machine (load average above 10 while this was measured) may hold the plant off
-    its core for some ms. The intruder's own first match with any reader is printed too, and the
-    plant does not stop before it (both on this host's wall clock): nothing else stopped the run.
+    its core for some ms. That the stop is the intruder's doing, not another cause, is
+    test_intruder_stops_the_run_and_is_named's (the stop names the intruder's node). The intruder's
+    own first match is no lower limit: its writer matches only compatible readers, while the plant's
+    sentinel counts it by the incompatible-QoS event, which may come more than a second earlier.
     """
     run = cases[case]
     assert 'error' not in run, run.get('error')
@@ -149,9 +151,6 @@ def test_intruder_detected_within_one_tick_of_its_match(cases, case):
     wall_per_tick = report['wall_time_s'] / max(report['ticks_published'], 1)
     delay = stop['wall_s'] - stop['discovered_wall_s']
     assert 0.0 <= delay <= 2 * wall_per_tick + 0.010, (stop, wall_per_tick)
-    found = re.search(r'matched at ([0-9.]+)', run['intruder_log'])
-    if found:  # the intruder polls its matched count every 10 ms (later under load): 50 ms allowed
-        assert stop['wall_s'] >= float(found.group(1)) - 0.05
 
 
 @pytest.mark.parametrize('case', CASES)
