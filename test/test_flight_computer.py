@@ -132,13 +132,23 @@ def _case(name: str, root: Path, results: dict) -> None:
     (_run_cyclone_case if name in CYCLONE_CASES else _run_case)(name, root, results)
 
 
-concurrent_runs.register('flight_computer', tuple(CASES) + tuple(CYCLONE_CASES), _case, group='computers')
+# The real-time run is paced by the wall clock: beside four lock-step runs on two cores its flight
+# computer was starved of the CPU (fewer than 95 % of the ticks commanded), so it runs alone after them.
+ALONE = ('cyclone_realtime',)
+concurrent_runs.register('flight_computer', tuple(n for n in (*CASES, *CYCLONE_CASES) if n not in ALONE), _case,
+                         group='computers')
 
 
 @pytest.fixture(scope='module')
 def runs(tmp_path_factory):
-    """The five runs, side by side."""
-    return concurrent_runs.results('flight_computer', tmp_path_factory.getbasetemp() / 'concurrent_runs')
+    """The lock-step runs side by side, then the real-time run alone."""
+    root = tmp_path_factory.getbasetemp() / 'concurrent_runs'
+    results = concurrent_runs.results('flight_computer', root)
+    for name in ALONE:
+        folder = root / 'flight_computer_alone'
+        folder.mkdir(parents=True, exist_ok=True)
+        _case(name, folder, results)
+    return results
 
 
 def _checked(runs, name):

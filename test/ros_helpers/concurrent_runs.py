@@ -68,4 +68,10 @@ def domain_for(module: str, name: str) -> int:
                         domain = domain % DOMAIN_ID_COUNT + 1
                     used.add(domain)
                     _DOMAINS[(key, case)] = domain
+        if (module, name) not in _DOMAINS:  # a case run on its own, after its group: still a domain of its own
+            used = set(_DOMAINS.values())
+            domain = domain_id_for(f'{module}_{name}')
+            while domain in used:
+                domain = domain % DOMAIN_ID_COUNT + 1
+            _DOMAINS[(module, name)] = domain
         return _DOMAINS[(module, name)]
