@@ -42,6 +42,7 @@ FAULT_CASES = {
     'a bench already running on the domain': ('test_second_run_on_a_busy_domain_is_refused', 2, ''),
     'disk fills during the run': ('test_disk_full_mid_run', 7, 'disk_full'),
     'too little free space at start': ('test_too_little_space_at_start', 7, ''),
+    'disk fills with the output folder on it': ('test_disk_full_with_the_output_folder_on_it', 7, ''),
     'run_scenario.sh killed (SIGKILL)': ('test_killed_script_leaves_no_node_and_a_readable_bag', -9, ''),
     'SIGTERM during start-up': ('test_signal_during_startup', 143, ''),
     'plant killed (SIGKILL)': ('test_killed_plant_is_reported_as_stopped_early', 6, 'plant_lost'),
@@ -311,6 +312,43 @@ def test_disk_full_mid_run(disk_full_run):
     assert counts['/plant/state'] > 0
     summary = _summary(out)
     assert summary['outcome'].startswith('disk_full') and summary['stopped_early'] is True
+
+
+@pytest.fixture(scope='module')
+def output_disk_full_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp('output_disk_full')
+    disk = tmp / 'disk'
+    _mount_tmpfs(disk, '20m')
+    try:
+        params = write_scenario(tmp / 'long.yaml', domain_id_for('output-disk-full'), plant={'duration_s': 60.0})
+        out = disk / 'run'  # the output folder (logs, reports, summary) and the bag on the full disk
+        with RunningScenario(params, out, '--no-plots') as run:
+            run.wait_for_log('plant', 'tick 0 commanded')
+            free = shutil.disk_usage(disk).free
+            with open(disk / 'filler', 'wb') as filler:
+                filler.write(b'\0' * max(0, free - 64 * 1024))
+            code, output = run.wait(timeout=120)
+        (disk / 'filler').unlink()  # room again, to copy what the run left
+        left = tmp / 'left'
+        shutil.copytree(out, left)
+    finally:
+        _unmount(disk)
+    return left, code, output
+
+
+def test_disk_full_with_the_output_folder_on_it(output_disk_full_run):
+    """The output folder is on the disk that fills too: no traceback from any process, exit 7 naming
+    the disk, the bag up to that point opens with both readers, and the summary (in the room the
+    recorder's reserve gave back) says disk_full."""
+    left, code, output = output_disk_full_run
+    assert code == 7, output
+    assert 'disk' in output.lower()
+    plant_log = (left / 'logs' / 'plant.log').read_text()
+    assert 'Traceback' not in plant_log and 'Traceback' not in output, plant_log[-2000:]
+    counts = _bag_counts_both_readers(left / 'bag')
+    assert counts['/plant/state'] > 0
+    # the recorder's reserve, given back at the fill, leaves room for the summary
+    assert _summary(left)['outcome'].startswith('disk_full')
 
 
 def test_too_little_space_at_start(tmp_path):
