@@ -49,3 +49,26 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             item.add_marker(pytest.mark.ros)
         if any(name == file and item.name.startswith(prefix) for file, prefix in SLOW_TESTS):
             item.add_marker(pytest.mark.slow)
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Start the 600 s stack run of test_long_run_memory in the background when that test is
+    selected: its wall time, mostly waiting, then overlaps the other tests (ros_helpers/long_stack_run.py)."""
+    if any(item.path.name == "test_long_run_memory.py" for item in session.items):
+        import sys
+        import tempfile
+        from pathlib import Path
+
+        sys.path.insert(0, str(Path(__file__).parent / "ros_helpers"))
+        import long_stack_run
+
+        long_stack_run.start(Path(tempfile.mkdtemp(prefix="ffr-long-stack-")))
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """Stop the background stack run if the session ends before its test waited for it (-x, Ctrl-C)."""
+    import sys
+
+    module = sys.modules.get("long_stack_run")
+    if module is not None:
+        module.stop()

@@ -89,7 +89,7 @@ def test_bad_commands_are_refused_and_the_fault_policy_applies(tmp_path):
 @pytest.mark.parametrize('policy', ['zero_torque', 'stop'])
 def test_controller_killed_mid_run(tmp_path, policy):
     params = write_scenario(tmp_path / f'kill_{policy}.yaml', domain_id_for(f'kill_{policy}'), plant={
-        'duration_s': 6.0, 'fault_policy': policy, 'lockstep_timeout_s': 0.5})
+        'duration_s': 6.0, 'fault_policy': policy, 'lockstep_timeout_s': 0.2})
     with RunningScenario(params, tmp_path / 'run') as run:
         run.wait_for_log('plant', 'tick 0 commanded', timeout=60)
         time.sleep(0.5)
