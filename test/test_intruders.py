@@ -40,7 +40,10 @@ from ffr_ros.processes import ProcessGroup, ros_environment  # noqa: E402
 
 HELPERS = Path(__file__).parent / 'ros_helpers'
 VENV_BIN = REPO / '.venv' / 'bin'
-DURATION_S = 120.0  # long enough that every intruder arrives mid-run; each run stops early
+# Long enough that every intruder arrives mid-run on a loaded machine (at 120 s a run once ended,
+# 26 s of wall, before the torque intruder came); each run stops at its intruder, and the batch
+# comparison runs only as long as the stopped runs, so the length costs nothing when all goes well.
+DURATION_S = 600.0
 CASES = ('torque', 'state', 'plant')
 
 
