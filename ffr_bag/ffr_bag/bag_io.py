@@ -184,3 +184,15 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> list
     """Return all messages of `topics` (all when None) of the bag at `path`, decoded."""
     with open_bag_reader(path) as reader:
         return list(reader.messages(topics))
+
+
+def messages_by_key(bag: Path, wanted: dict[str, str]) -> dict[str, list[Any]]:
+    """Read the messages of `wanted` (key -> topic) from `bag`: key -> its topic's messages in bag
+    order; a topic the bag lacks gives an empty list."""
+    got: dict[str, list[Any]] = {key: [] for key in wanted}
+    with open_bag_reader(bag) as reader:
+        present = {key: topic for key, topic in wanted.items() if topic in reader.topics}
+        names = {topic: key for key, topic in present.items()}
+        for message in reader.messages(list(present.values())):
+            got[names[message.topic]].append(message.message)
+    return got

@@ -30,7 +30,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from ffr.report.markers import PlantScene, scene
 from ffr.scenario.parameters import build_plant, build_scenario, load_parameter_file
-from ffr_bag.bag_io import BagReadError, bench_typestore, ensure_msgtype, open_bag_reader
+from ffr_bag.bag_io import BagReadError, bench_typestore, ensure_msgtype, messages_by_key, open_bag_reader
 from ffr_ros import convert, stamps, topics
 from ffr_ros.markers import MARKER_TYPE, marker_array, marker_period_ticks
 
@@ -83,12 +83,7 @@ def markers_from_bag(bag: Path, params: Path) -> tuple[list[tuple[int, Any]], di
     wanted = {'state': '/' + topics.STATE_TOPIC, 'true_state': '/' + topics.TRUE_STATE_TOPIC,
               'applied': '/' + topics.APPLIED_TORQUE_TOPIC, 'reference': '/' + topics.REFERENCE_TOPIC,
               'panels': '/' + topics.PANELS_TOPIC}
-    got: dict[str, list[Any]] = {key: [] for key in wanted}
-    with open_bag_reader(bag) as reader:
-        present = {key: topic for key, topic in wanted.items() if topic in reader.topics}
-        names = {topic: key for key, topic in present.items()}
-        for message in reader.messages(list(present.values())):
-            got[names[message.topic]].append(message.message)
+    got = messages_by_key(bag, wanted)
     truth = got['true_state'] or got['state']
     if not truth:
         raise MarkerReplayError(f'bag {str(bag)!r} holds no {wanted["state"]} messages')

@@ -34,7 +34,7 @@ from ffr.scenario.parameters import (Scenario, body_inertia, build_scenario, loa
                                     needs_model_inertia, parse_plant_section)
 from ffr.schema.scenario import GUIDANCE_SECTION, PLANT_SECTION
 from ffr.schema.yaml_files import parse_yaml_text, read_text_file
-from ffr_bag.bag_io import BagReadError, open_bag_reader
+from ffr_bag.bag_io import BagReadError, messages_by_key, open_bag_reader
 from ffr_ros import convert, stamps
 from ffr_ros.topics import (
     APPLIED_TORQUE_TOPIC,
@@ -174,12 +174,7 @@ def series_from_bag(bag: Path, control_dt: float) -> tuple[TimeSeries, dict[str,
               'reference': '/' + REFERENCE_TOPIC,
               'status': '/' + STATUS_TOPIC, 'applied': '/' + APPLIED_TORQUE_TOPIC,
               'energy': '/' + ENERGY_TOPIC, 'panels': '/' + PANELS_TOPIC}
-    collected: dict[str, list[Any]] = {key: [] for key in topics}
-    with open_bag_reader(bag) as reader:
-        present = {key: topic for key, topic in topics.items() if topic in reader.topics}
-        names = {topic: key for key, topic in present.items()}
-        for message in reader.messages(list(present.values())):
-            collected[names[message.topic]].append(message.message)
+    collected = messages_by_key(bag, topics)
     truth = 'true_state' if collected['true_state'] else 'state'
     if not collected[truth]:
         raise RunRecordError(f'bag {str(bag)!r} holds no {topics["state"]} messages')
