@@ -163,10 +163,15 @@ def test_recorder_stopped(recorder_stopped):
     summary = _summary(out)
     record = summary['record']
     published, counts = _published(out), _bag_counts_both_readers(out / 'bag')
-    missing = {t: n - counts.get(t, 0) for t, n in published.items() if t in counts and counts.get(t, 0) < n}
+    # every recorded topic, those the bag holds none of included (plant/outcome, written last)
+    assert record['published'] == {t: published[t] for t in record['published']}
+    missing = {t: n - counts.get(t, 0) for t, n in record['published'].items() if counts.get(t, 0) < n}
     assert record['incomplete_topics'] == missing
     assert set(PLANT_TOPICS) <= set(record['published'])
-    if missing or record['lost_by_middleware']:
+    # the recorder came back and closed its bag itself (a middleware loss event taken while Fast
+    # DDS reported a loss used to deadlock it: see ffr_bag.recorder), so nothing is recovered
+    assert record['recorder_state'] == 'closed', output
+    if missing:
         assert code == 5, output
         assert 'incomplete' in output
         assert summary['outcome'].startswith('incomplete_record') and summary['stopped_early'] is True
@@ -185,8 +190,6 @@ def test_incomplete_record_is_named_per_topic():
     assert record['complete'] is False and record['incomplete_topics'] == {'/plant/state': 130}
     assert honest_outcome('completed', RunEvents(), record) == \
         'incomplete_record (missing from the bag: /plant/state 130)'
-    lost = record_check({'/plant/state': 10}, {'/plant/state': 10}, {'lost': {'/plant/state': 4}})
-    assert lost['complete'] is False and 'lost_by_middleware' in lost
     whole = record_check({'/plant/state': 10}, {'/plant/state': 10}, {})
     assert honest_outcome('completed', RunEvents(), whole) == 'completed'
     full = RunEvents(recorder={'state': 'disk_full', 'error': 'No space left on device'})

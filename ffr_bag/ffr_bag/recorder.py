@@ -19,8 +19,7 @@ Parameters:
   ``ready_topics`` (default: all of ``topics``) has at least one matched publisher, so that a
   process that must not publish before the recorder listens (the lock-step plant) can wait for it.
 - ``stats_file`` (string, optional): a JSON file rewritten (atomically) every second and at the
-  end: messages per topic, messages the middleware reported lost per topic, stamps that could not
-  be read, and the recorder's ``state`` (``recording``, ``closed``, ``disk_full``,
+  end: messages per topic, stamps that could not be read, and the recorder's ``state`` (``recording``, ``closed``, ``disk_full``,
   ``write_failed``) with the error, for the run script.
 
 The bag is written by ``ffr.bagfile.mcap_bag.BagWriter``: every message as the bytes it arrived
@@ -50,7 +49,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import rclpy
-from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -161,7 +159,6 @@ class TopicRecording:
     refused: bool = False  # its type could not be used: not recorded, logged once
     last_timestamp_ns: int = 0
     unreadable_stamps: int = 0  # messages whose bytes hold no usable stamp (recorded anyway)
-    lost: int = 0  # messages the middleware reported lost for this subscription
     subscription: Subscription | None = None
 
 
@@ -344,18 +341,17 @@ class RecorderNode(Node):
         def on_message(raw: bytes) -> None:
             self._record(recording, raw)
 
-        def on_lost(status: object) -> None:
-            recording.lost += int(getattr(status, 'total_count_change', 0))
-            self.get_logger().error(f'{recording.topic}: the middleware lost {recording.lost} messages so far '
-                                    '(the recorder fell behind)', throttle_duration_sec=1.0)
-
         if is_torque_topic(recording.topic):  # reliable or best-effort writers (ffr_ros.qos)
             recording.subscription = EitherReliability(self, msg_class, recording.topic, on_message,
                                                        self._qos.depth).subscription
         else:
+            # No message-lost event: with the events executor, taking it while Fast DDS reports a
+            # loss deadlocks the recorder (rmw_fastrtps' take_event / on_sample_lost lock-order
+            # inversion, fixed upstream in ros2/rmw_fastrtps#890, not in the pinned Jazzy wheels;
+            # seen here in 1 of 4 recorder pauses). What is missing is found by comparing the bag
+            # with what the nodes published (ffr_bag.run_support.record_check).
             recording.subscription = self.create_subscription(
-                msg_class, recording.topic, on_message, self._qos, raw=True,
-                event_callbacks=SubscriptionEventCallbacks(message_lost=on_lost))
+                msg_class, recording.topic, on_message, self._qos, raw=True)
         self.get_logger().info(f'subscribed to {recording.topic} [{recording.msgtype}]')
 
     def _open_channel(self, recording: TopicRecording) -> int:
@@ -419,7 +415,6 @@ class RecorderNode(Node):
             return
         self._next_stats = now + STATS_PERIOD_S
         stats = {'state': self.state, 'error': self.error, 'counts': self.counts(),
-                 'lost': {r.topic: r.lost for r in self._recordings.values() if r.lost},
                  'unreadable_stamps': {r.topic: r.unreadable_stamps for r in self._recordings.values()
                                        if r.unreadable_stamps}}
         tmp = self._stats_file + '.tmp'

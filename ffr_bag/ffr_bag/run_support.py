@@ -266,14 +266,12 @@ def record_check(published: dict[str, int], recorded: dict[str, int], recorder: 
 
     ``published``: topic -> messages the run's nodes published (their count files, at most
     ``ffr_ros.node_process.PUBLISHED_PERIOD_S`` old for a node that was killed); ``recorded``: topic
-    -> messages in the bag. A topic is incomplete when the bag holds fewer; the recorder's own
-    count of messages the middleware reported lost is listed too.
+    -> messages in the bag. A topic is incomplete when the bag holds fewer. (The recorder counts no
+    middleware loss events: see ffr_bag.recorder; a loss shows as a shortfall here.)
     """
     incomplete = {topic: count - recorded.get(topic, 0) for topic, count in sorted(published.items())
                   if recorded.get(topic, 0) < count}
-    lost = {topic: n for topic, n in (recorder.get('lost') or {}).items() if n}
-    return {'complete': not incomplete and not lost, 'incomplete_topics': incomplete,
-            'lost_by_middleware': lost, 'published': dict(sorted(published.items())),
+    return {'complete': not incomplete, 'incomplete_topics': incomplete, 'published': dict(sorted(published.items())),
             'recorded': dict(sorted(recorded.items())), 'recorder_state': recorder.get('state', 'unknown'),
             'recorder_error': recorder.get('error', '')}
 
@@ -295,8 +293,7 @@ def honest_outcome(plant_outcome: str, events: RunEvents, record: dict[str, Any]
         return f'node_lost ({", ".join(events.lost_nodes)})'
     if plant_outcome == 'completed' and not record.get('complete', True):
         missing = ', '.join(f'{t} {n}' for t, n in record['incomplete_topics'].items())
-        lost = ', '.join(f'{t} {n}' for t, n in record['lost_by_middleware'].items())
-        return f'{INCOMPLETE_RECORD} (missing from the bag: {missing or lost})'
+        return f'{INCOMPLETE_RECORD} (missing from the bag: {missing})'
     return plant_outcome
 
 
@@ -310,7 +307,7 @@ def run_summary(scenario: Scenario, series: TimeSeries, plant_report: dict[str, 
     ``honest_outcome``: ``stopped_early`` is true for every outcome but ``completed``.
     """
     events = events or RunEvents()
-    record = record or {'complete': True, 'incomplete_topics': {}, 'lost_by_middleware': {}}
+    record = record or {'complete': True, 'incomplete_topics': {}}
     config = scenario.plant_config
     series.wall_time_s = float(plant_report.get('wall_time_s', 0.0))
     summary = summarise(series, config.criterion)
@@ -571,7 +568,7 @@ def main(argv: list[str] | None = None) -> int:
     record = summary['record']
     if not record['complete']:
         print(f"run summary: the record is incomplete: missing from the bag per topic "
-              f"{record['incomplete_topics']}, lost by the middleware {record['lost_by_middleware']}",
+              f"{record['incomplete_topics']}",
               file=sys.stderr)
         return EXIT_RECORD_INCOMPLETE
     return 0

@@ -73,7 +73,7 @@ from ffr_ros.node_parameters import (
     topic_spec,
 )
 from ffr_ros.node_process import SPIN_SLICE_S, StopFlag, run_node_process
-from ffr_ros.qos import ACK_TIMEOUT_S, SENTINEL_QOS, loop_qos, torque_reader_qos, wait_for_acks
+from ffr_ros.qos import ACK_TIMEOUT_S, SENTINEL_QOS, EitherReliability, loop_qos, torque_reader_qos, wait_for_acks
 
 if TYPE_CHECKING:
     from ffr.plant.interface import HubState
@@ -155,7 +155,7 @@ class RunReport:
     sim_time_s: float = 0.0
     stop_signal: str = ''
     phase_wall_s: Counter = field(default_factory=Counter)
-    torque_reliability: str = 'best_effort'
+    torque_reliability: str = 'either'
     intruder_policy: str = 'stop'
     external_controller: bool = False
     torque_writers: list[dict[str, str]] = field(default_factory=list)  # matched at tick 0
@@ -273,11 +273,19 @@ class PlantNode(Node):
         # [earliest, latest] stamp (ns) a command may have to be of use now; None before tick 0
         self.window: tuple[int, int] | None = None
         # Raw: the command's CDR bytes are unpacked by `wire` (see there why not a message object).
-        self.torque_sub = self.create_subscription(
-            Vector3Stamped, self.torque_topic, self._on_torque,
-            torque_reader_qos(max(int(ros['qos_depth']), TORQUE_READER_MIN_DEPTH), self.torque_reliability),
-            raw=True, event_callbacks=SubscriptionEventCallbacks(
-                matched=self._on_torque_matched, incompatible_qos=self._on_torque_mismatch))
+        torque_depth = max(int(ros['qos_depth']), TORQUE_READER_MIN_DEPTH)
+        torque_events = SubscriptionEventCallbacks(matched=self._on_torque_matched,
+                                                   incompatible_qos=self._on_torque_mismatch)
+        if self.torque_reliability == 'either':
+            # A reliable writer's samples on both readers, each kept once; `torque_sub` is the
+            # best-effort one, which matches every writer (handshake, writer counts, events).
+            self.torque_readers = EitherReliability(self, Vector3Stamped, self.torque_topic, self._on_torque,
+                                                    torque_depth, event_callbacks=torque_events)
+            self.torque_sub = self.torque_readers.subscription
+        else:
+            self.torque_sub = self.create_subscription(
+                Vector3Stamped, self.torque_topic, self._on_torque,
+                torque_reader_qos(torque_depth, self.torque_reliability), raw=True, event_callbacks=torque_events)
 
         # Intruder watch (ffr_ros.intruders): own identity, a sentinel on each own topic and /clock.
         identity = intruders.identity_topic()
@@ -411,8 +419,8 @@ class PlantNode(Node):
         self.graph_changed = True
         policy = getattr(getattr(event, 'last_policy_kind', None), 'name', '?').removeprefix('RMW_QOS_POLICY_')
         self.get_logger().warning(
-            f'a writer on {self.torque_topic} does not match the plant\'s {self.torque_reliability} reader '
-            f'(incompatible QoS, last policy {policy}); writers: '
+            f'a writer on {self.torque_topic} does not match the plant\'s reader (torque_reliability '
+            f'{self.torque_reliability}): incompatible QoS, last policy {policy}; writers: '
             + '; '.join(e.describe() for e in intruders.writers(self, self.torque_topic)))
 
     # -- intruders ----------------------------------------------------------------------------

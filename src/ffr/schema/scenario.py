@@ -31,7 +31,7 @@ HUB_MODELS = ("rigid", "lumped")
 INERTIA_OPTIONS = ("consistent", "lumped")
 TIMING_MODES = ("lockstep", "realtime")
 FAULT_POLICIES = ("hold_last", "zero_torque", "stop")
-TORQUE_RELIABILITIES = ("best_effort", "reliable")
+TORQUE_RELIABILITIES = ("either", "best_effort", "reliable")
 INTRUDER_POLICIES = ("stop", "warn")
 PROFILES = ("synchronisation", "detumbling", "detumbling_reorientation", "reorientation", "hold", "slew", "rate_track")
 LAWS = ("pd", "ndi", "indi")
@@ -166,10 +166,11 @@ PLANT_SECTION = Section(PLANT_NODE, (
         default=5.0, low=0.0, high=3600.0, low_open=True),
     Key("fault_policy", "choice", "what the plant applies when a tick has no valid torque", default="stop",
         choices=FAULT_POLICIES),
-    Key("torque_reliability", "choice", "QoS reliability of the plant's controller/torque reader: best_effort "
-        "matches reliable and best-effort writers (a lost best-effort sample is a timeout fault of its tick); "
-        "reliable matches reliable writers only (lost samples are repaired, best-effort writers never match)",
-        default="best_effort", choices=TORQUE_RELIABILITIES),
+    Key("torque_reliability", "choice", "QoS reliability of the plant's controller/torque reader: either "
+        "(two readers) takes a reliable writer's samples reliably (lost ones repaired) and a best-effort "
+        "writer's best effort; best_effort takes every writer's samples best effort (a lost sample is a "
+        "timeout fault of its tick); reliable matches reliable writers only (best-effort writers never match)",
+        default="either", choices=TORQUE_RELIABILITIES),
     Key("intruder_policy", "choice", "what the plant does when a foreign writer appears on controller/torque "
         "(a second one), on its own topics or /clock (a second plant, a spoofer): stop ends the run at once "
         "(exit code 8) naming the endpoint; warn names and counts it and goes on (its samples may be used)",
