@@ -3,7 +3,8 @@
 # DOMAIN_ID (default 0) keeps concurrent runs apart; it is checked with the same rule as a
 # scenario file's ffr_plant_node.domain_id (src/ffr/schema, docs/parameters.md). DDS traffic
 # stays on this host, float fields are type-checked on assignment (unchecked, an int assigned to a
-# float64 field is sent as garbage), and the middleware is Fast DDS, the one the venv's wheels ship.
+# float64 field is sent as garbage), and the middleware is Fast DDS, the one the venv's wheels ship
+# (reliable writers heartbeat every 100 ms: config/fastdds/bench.xml).
 
 _ffr_domain="${1:-0}"
 _ffr_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,4 +25,7 @@ export ROS_DOMAIN_ID="$_ffr_checked"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export ROS_PYTHON_CHECK_FIELDS=1
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
+# Reliable writers' heartbeat every 100 ms (config/fastdds/bench.xml says why); a profile file of
+# your own wins.
+export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$_ffr_root/config/fastdds/bench.xml}"
 unset _ffr_domain _ffr_root _ffr_py _ffr_checked

@@ -112,24 +112,18 @@ OUT="$(cd "$OUT" && pwd)"
 RUN_PARAMS="$OUT/$NAME.yaml"
 stop_if_signalled
 
-# The run's own parameter file (overrides applied), checked as a whole by the batch runner's code.
-prepare_args=()
-[ -n "$DURATION" ] && prepare_args+=(--duration "$DURATION")
-[ -n "$MODE" ] && prepare_args+=(--mode "$MODE")
-"$PY" -m ffr_bag.run_support prepare "$PARAMS" "$RUN_PARAMS" "${prepare_args[@]}" || exit 2
-stop_if_signalled
-INFO="$("$PY" -m ffr_bag.run_support check "$RUN_PARAMS")" || exit 2
+# The run's own parameter file (overrides applied), checked as a whole by the batch runner's code;
+# the bag folder named (exit 2 if it exists) and the run's expected bag size checked against its
+# file system's free space (exit 7): one Python start-up for all of it.
+start_args=()
+[ -n "$DURATION" ] && start_args+=(--duration "$DURATION")
+[ -n "$MODE" ] && start_args+=(--mode "$MODE")
+[ -n "$BAG" ] && start_args+=(--bag "$BAG")
+INFO="$("$PY" -m ffr_bag.run_support start "$PARAMS" "$RUN_PARAMS" --out "$OUT" --name "$NAME" "${start_args[@]}")" || {
+  rc=$?; [ "$rc" = 7 ] && exit 7; exit 2; }
 eval "$INFO"
-stop_if_signalled
-
-[ -n "$BAG" ] || { if [ -n "$FFR_BAG_DIR" ]; then BAG="$FFR_BAG_DIR/${NAME}_$(basename "$OUT")"; else BAG="$OUT/bag"; fi; }
 RECORD=1
 [ "$FFR_RECORD_BAG" = true ] || RECORD=0
-if [ "$RECORD" = 1 ] && [ -e "$BAG" ]; then echo "run_scenario.sh: bag folder $BAG exists already" >&2; exit 2; fi
-# Room for the bag: the expected size of this run's bag must fit on its file system (exit 7).
-if [ "$RECORD" = 1 ]; then
-  "$PY" -m ffr_bag.run_support space "$RUN_PARAMS" "$BAG" || exit $?
-fi
 stop_if_signalled
 
 # shellcheck source=ros_env.sh

@@ -30,6 +30,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
 from scenario_runs import RUN_SCENARIO, RunningScenario, run_scenario, script_environment, write_scenario  # noqa: E402
+from side_by_side import SideBySide  # noqa: E402
 
 from ffr_bag.bag_io import open_bag_reader  # noqa: E402
 from ffr_ros.processes import ProcessGroup, domain_id_for, ros_environment  # noqa: E402
@@ -37,6 +38,9 @@ from ffr_ros.processes import ProcessGroup, domain_id_for, ros_environment  # no
 EXTERNAL = Path(__file__).parent / 'ros_helpers' / 'external_rate_damper.py'
 BIN = Path(sys.executable).parent
 PERIOD_NS = 10_000_000
+# The five runs of the graph, three at a time side by side (ros_helpers/side_by_side.py): each
+# checks its own bag and report, so their overlap changes no verdict, only the wall time.
+RUNS = SideBySide(workers=3)
 
 
 def _stamp(msg) -> int:
@@ -55,14 +59,26 @@ def _applied_and_states(bag: Path) -> tuple[dict[int, np.ndarray], int, dict[str
     return applied, len(states), counts
 
 
-def test_bad_commands_are_refused_and_the_fault_policy_applies(tmp_path):
+@RUNS.case
+def bad_commands_case(tmp_path_factory):
+    tmp_path = tmp_path_factory.mktemp('bad_commands')
     domain = domain_id_for('bad_commands')
     params = write_scenario(tmp_path / 'bad.yaml', domain, plant={
         'duration_s': 5.0, 'initial_rates_deg_s': [2.0, 2.0, 2.0], 'fault_policy': 'hold_last'})
     with ProcessGroup(ros_environment(domain), tmp_path / 'fc_logs') as group:
         group.start('flight_computer', [sys.executable, str(EXTERNAL), '--faults'])
         done = run_scenario(params, tmp_path / 'run', '--no-controller')
-        assert done.returncode == 0, done.stdout + done.stderr + group.log('flight_computer')
+        return tmp_path, done, group.log('flight_computer')
+
+
+@pytest.fixture(scope='module')
+def bad_commands(request):
+    return RUNS.result(request)
+
+
+def test_bad_commands_are_refused_and_the_fault_policy_applies(bad_commands):
+    tmp_path, done, fc_log = bad_commands
+    assert done.returncode == 0, done.stdout + done.stderr + fc_log
 
     ticks = range(501)
     nan_ticks = [k for k in ticks if k % 50 in (10, 20)]
@@ -86,8 +102,9 @@ def test_bad_commands_are_refused_and_the_fault_policy_applies(tmp_path):
     assert all(np.all(np.isfinite(v)) for v in applied.values())
 
 
-@pytest.mark.parametrize('policy', ['zero_torque', 'stop'])
-def test_controller_killed_mid_run(tmp_path, policy):
+@RUNS.cases(('zero_torque', 'stop'))
+def controller_killed_case(tmp_path_factory, policy: str):
+    tmp_path = tmp_path_factory.mktemp(f'kill_{policy}')
     params = write_scenario(tmp_path / f'kill_{policy}.yaml', domain_id_for(f'kill_{policy}'), plant={
         'duration_s': 6.0, 'fault_policy': policy, 'lockstep_timeout_s': 0.2})
     with RunningScenario(params, tmp_path / 'run') as run:
@@ -95,6 +112,17 @@ def test_controller_killed_mid_run(tmp_path, policy):
         time.sleep(0.5)
         os.kill(run.pid_of('controller'), signal.SIGKILL)
         rc, output = run.wait(timeout=90)
+    return tmp_path, rc, output, policy
+
+
+@pytest.fixture(scope='module')
+def controller_killed(request):
+    return RUNS.result(request)
+
+
+@pytest.mark.parametrize('controller_killed', ['zero_torque', 'stop'], indirect=True)
+def test_controller_killed_mid_run(controller_killed):
+    tmp_path, rc, output, policy = controller_killed
     report = json.loads((tmp_path / 'run' / 'plant_report.json').read_text())
     applied, n_states, counts = _applied_and_states(tmp_path / 'run' / 'bag')
     recorded = counts['/controller/torque']
@@ -120,14 +148,27 @@ def test_controller_killed_mid_run(tmp_path, policy):
         assert summary['stopped_early'] is True and summary['failure'] == 'fault_stop'
 
 
-@pytest.mark.parametrize(('signum', 'code'), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_signal_mid_run_leaves_a_finalised_bag(tmp_path, signum, code):
+@RUNS.cases((signal.SIGINT, signal.SIGTERM))
+def signalled_case(tmp_path_factory, signum: int):
+    tmp_path = tmp_path_factory.mktemp(f'signal_{signum}')
     params = write_scenario(tmp_path / 'long.yaml', domain_id_for(f'signal_{signum}'), plant={'duration_s': 60.0})
     with RunningScenario(params, tmp_path / 'run') as run:
         run.wait_for_log('plant', 'tick 0 commanded', timeout=60)
         time.sleep(1.0)
         run.process.send_signal(signum)
         rc, output = run.wait(timeout=60)
+    return tmp_path, rc, output
+
+
+@pytest.fixture(scope='module')
+def signalled(request):
+    return RUNS.result(request)
+
+
+@pytest.mark.parametrize(('signalled', 'code'), [(signal.SIGINT, 130), (signal.SIGTERM, 143)],
+                         indirect=['signalled'])
+def test_signal_mid_run_leaves_a_finalised_bag(signalled, code):
+    tmp_path, rc, output = signalled
     assert rc == code, output
     report = json.loads((tmp_path / 'run' / 'plant_report.json').read_text())
     assert report['outcome'] == 'stopped_by_signal'

@@ -24,12 +24,17 @@ import yaml
 
 sys.path.insert(0, str(Path(__file__).parent / 'ros_helpers'))
 from scenario_runs import REPO, RUN_SCENARIO, RunningScenario, script_environment, write_scenario  # noqa: E402
+from side_by_side import SideBySide  # noqa: E402
 
 from ffr_bag.bag_io import open_bag_reader  # noqa: E402
 from ffr_ros.processes import ProcessGroup, domain_id_for, ros_environment  # noqa: E402
 
 FAULTS_DOC = REPO / 'docs' / 'faults.md'
 PLANT_TOPICS = ('/clock', '/plant/state', '/plant/imu', '/plant/energy', '/plant/panels')
+# The module's fault runs, three at a time side by side (ros_helpers/side_by_side.py): most of a
+# fault run is waiting (start-up, the provoked fault's delay, a timeout), and each run checks its
+# own record against what its own nodes published, so a loaded machine changes no verdict.
+RUNS = SideBySide(workers=3)
 
 # fault -> (the test that shows it, run_scenario.sh exit code, summary outcome prefix or '' for none).
 # docs/faults.md holds the same table (test_faults_doc_matches_the_tests).
@@ -106,8 +111,8 @@ def _wait_for_file(path: Path, timeout: float = 60.0) -> None:
 
 
 # -- the recorder killed ----------------------------------------------------------------------------
-@pytest.fixture(scope='module')
-def recorder_killed(tmp_path_factory):
+@RUNS.case
+def recorder_killed_case(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('recorder_killed')
     params = write_scenario(tmp / 'long.yaml', domain_id_for('recorder-killed'), plant={'duration_s': 60.0})
     out = tmp / 'run'
@@ -119,6 +124,11 @@ def recorder_killed(tmp_path_factory):
         os.kill(run.pid_of('recorder'), signal.SIGKILL)
         code, output = run.wait(timeout=120)
     return out, code, output, rate, before
+
+
+@pytest.fixture(scope='module')
+def recorder_killed(request):
+    return RUNS.result(request)
 
 
 def test_recorder_killed(recorder_killed):
@@ -139,8 +149,8 @@ def test_recorder_killed(recorder_killed):
 
 
 # -- the recorder stopped for 5 s -------------------------------------------------------------------
-@pytest.fixture(scope='module')
-def recorder_stopped(tmp_path_factory):
+@RUNS.case
+def recorder_stopped_case(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('recorder_stopped')
     params = write_scenario(tmp / 'long.yaml', domain_id_for('recorder-stopped'), plant={'duration_s': 20.0})
     out = tmp / 'run'
@@ -152,6 +162,11 @@ def recorder_stopped(tmp_path_factory):
         os.kill(recorder, signal.SIGCONT)
         code, output = run.wait(timeout=180)
     return out, code, output
+
+
+@pytest.fixture(scope='module')
+def recorder_stopped(request):
+    return RUNS.result(request)
 
 
 def test_recorder_stopped(recorder_stopped):
@@ -233,8 +248,8 @@ GARBAGE = textwrap.dedent('''
 ''')
 
 
-@pytest.fixture(scope='module')
-def garbage_run(tmp_path_factory):
+@RUNS.case
+def garbage_run_case(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('garbage')
     domain = domain_id_for('garbage-torque')
     # a foreign writer on controller/torque is an intruder: `warn` lets the run go on so that what
@@ -251,6 +266,11 @@ def garbage_run(tmp_path_factory):
         writer.wait(timeout=30)
         log = group.log('garbage')
     return out, code, output, log
+
+
+@pytest.fixture(scope='module')
+def garbage_run(request):
+    return RUNS.result(request)
 
 
 def test_garbage_on_the_torque_topic(garbage_run):
@@ -283,8 +303,8 @@ def _unmount(folder: Path) -> None:
     subprocess.run(['umount', '-l', str(folder)], capture_output=True)
 
 
-@pytest.fixture(scope='module')
-def disk_full_run(tmp_path_factory):
+@RUNS.case
+def disk_full_run_case(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('disk_full')
     disk = tmp / 'disk'
     _mount_tmpfs(disk, '20m')
@@ -305,6 +325,11 @@ def disk_full_run(tmp_path_factory):
     return out, code, output, bag_copy, plant_log
 
 
+@pytest.fixture(scope='module')
+def disk_full_run(request):
+    return RUNS.result(request)
+
+
 def test_disk_full_mid_run(disk_full_run):
     """The disk fills mid-run: exit 7 with a message saying so, a readable bag up to that point."""
     out, code, output, bag, plant_log = disk_full_run
@@ -317,8 +342,8 @@ def test_disk_full_mid_run(disk_full_run):
     assert summary['outcome'].startswith('disk_full') and summary['stopped_early'] is True
 
 
-@pytest.fixture(scope='module')
-def output_disk_full_run(tmp_path_factory):
+@RUNS.case
+def output_disk_full_run_case(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('output_disk_full')
     disk = tmp / 'disk'
     _mount_tmpfs(disk, '20m')
@@ -337,6 +362,11 @@ def output_disk_full_run(tmp_path_factory):
     finally:
         _unmount(disk)
     return left, code, output
+
+
+@pytest.fixture(scope='module')
+def output_disk_full_run(request):
+    return RUNS.result(request)
 
 
 def test_disk_full_with_the_output_folder_on_it(output_disk_full_run):
@@ -427,8 +457,8 @@ def test_second_ctrl_c_during_the_summary(tmp_path):
 
 
 # -- the guidance killed -------------------------------------------------------------------------------
-@pytest.fixture(scope='module')
-def guidance_killed(tmp_path_factory):
+@RUNS.case
+def guidance_killed_case(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('guidance_killed')
     params = write_scenario(tmp / 'g.yaml', domain_id_for('guidance-killed'), plant={
         'duration_s': 8.0, 'fault_policy': 'hold_last', 'lockstep_timeout_s': 0.5})
@@ -439,6 +469,11 @@ def guidance_killed(tmp_path_factory):
         os.kill(run.pid_of('guidance'), signal.SIGKILL)
         code, output = run.wait(timeout=120)
     return out, code, output
+
+
+@pytest.fixture(scope='module')
+def guidance_killed(request):
+    return RUNS.result(request)
 
 
 def test_guidance_killed(guidance_killed):
@@ -456,14 +491,26 @@ def test_guidance_killed(guidance_killed):
         assert counts[topic] == published[topic]
 
 
-def test_startup_timeout(tmp_path):
-    """Peers that never come (a flight computer that is not there): exit 4, startup_timeout."""
-    params = write_scenario(tmp_path / 's.yaml', domain_id_for('startup-timeout'), plant={'duration_s': 5.0})
-    done = subprocess.run([str(RUN_SCENARIO), str(params), '--out', str(tmp_path / 'run'), '--no-controller',
+@RUNS.case
+def startup_timeout_case(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp('startup_timeout')
+    params = write_scenario(tmp / 's.yaml', domain_id_for('startup-timeout'), plant={'duration_s': 5.0})
+    done = subprocess.run([str(RUN_SCENARIO), str(params), '--out', str(tmp / 'run'), '--no-controller',
                            '--startup-timeout', '2', '--no-plots'],
                           env=script_environment(), capture_output=True, text=True, timeout=90)
+    return tmp / 'run', done
+
+
+@pytest.fixture(scope='module')
+def startup_timeout(request):
+    return RUNS.result(request)
+
+
+def test_startup_timeout(startup_timeout):
+    """Peers that never come (a flight computer that is not there): exit 4, startup_timeout."""
+    out, done = startup_timeout
     assert done.returncode == 4, done.stdout + done.stderr
-    report = json.loads((tmp_path / 'run' / 'plant_report.json').read_text())
+    report = json.loads((out / 'plant_report.json').read_text())
     assert report['outcome'] == 'startup_timeout'
 
 

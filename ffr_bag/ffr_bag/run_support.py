@@ -2,7 +2,8 @@
 
 ``python -m ffr_bag.run_support check PARAMS.yaml`` checks the whole file with the batch
 runner's own code (``ffr.scenario.parameters.build_scenario``) and prints the values the script
-needs as shell assignments. ``python -m ffr_bag.run_support summarise --bag BAG --params
+needs as shell assignments; ``start`` does that for a run's own copy of the file and checks its
+bag folder and disk space too (``start_run``). ``python -m ffr_bag.run_support summarise --bag BAG --params
 PARAMS.yaml --out DIR [--report plant_report.json]`` reads a run's bag back into an
 ``ffr.loop.timeseries.TimeSeries`` and writes timeseries.npz, summary.json and the plots with
 ``ffr.loop.batch.write_outputs``, so a ROS run and a batch run are summarised by the same code.
@@ -70,9 +71,12 @@ def check_writable_folder(folder: str, what: str) -> None:
                              f'write ({error.strerror or error})') from None
 
 
-def check(params_path: Path) -> dict[str, Any]:
-    """Check every section of a scenario file; return what the run script needs."""
-    scenario = build_scenario(load_parameter_file(params_path))
+def check(params_path: Path, scenario: Scenario | None = None) -> dict[str, Any]:
+    """Check every section of a scenario file; return what the run script needs.
+
+    `scenario` is the file already built (``build_scenario``), when the caller has it.
+    """
+    scenario = scenario or build_scenario(load_parameter_file(params_path))
     config = scenario.plant_config
     if config.ros['record_bag'] and config.ros['bag_dir']:
         check_writable_folder(config.ros['bag_dir'], 'ffr_plant_node.bag_dir')
@@ -473,13 +477,12 @@ def expected_bag_bytes(scenario: Scenario) -> int:
     return int(1.25 * ticks * per_tick) + BAG_FIXED_BYTES
 
 
-def check_space(params_path: Path, bag: Path) -> str:
+def check_space(scenario: Scenario, bag: Path) -> str:
     """Refuse a run whose bag cannot fit on the file system of `bag` (its nearest existing folder).
 
     Raises:
         DiskSpaceError: naming the bag, the space needed and the space free.
     """
-    scenario = build_scenario(load_parameter_file(params_path))
     needed = expected_bag_bytes(scenario)
     folder = Path(bag).expanduser().absolute()
     while not folder.exists():
@@ -497,20 +500,52 @@ class DiskSpaceError(RuntimeError):
     """Too little free space for a run's bag."""
 
 
+class BagExistsError(RuntimeError):
+    """The bag folder of a run exists already (a bag is never written over)."""
+
+
+def start_run(params_path: Path, run_params: Path, out: Path, name: str, duration_s: float | None,
+              mode: str | None, bag: str) -> dict[str, Any]:
+    """Everything run_scenario.sh checks before it starts a node, in one process.
+
+    Writes the run's parameter file (``prepare``), checks it whole (``check``), names the bag
+    folder (`bag`, else ``bag_dir``/NAME_OUTNAME with ``ffr_plant_node.bag_dir`` set, else
+    OUT/bag) and, when the run records, refuses a bag folder that exists and a bag that cannot fit
+    on its disk. One Python start-up instead of three (each costs more than a second: numpy, scipy
+    and the engine's imports). Returns ``check``'s assignments plus ``BAG``.
+
+    Raises:
+        ParameterError, ScenarioError: a bad scenario file.
+        BagExistsError, DiskSpaceError: see above.
+    """
+    prepare(params_path, run_params, duration_s, mode)
+    scenario = build_scenario(load_parameter_file(run_params))
+    info = check(run_params, scenario)
+    if not bag:
+        bag = f"{info['FFR_BAG_DIR']}/{name}_{out.name}" if info['FFR_BAG_DIR'] else str(out / 'bag')
+    info['BAG'] = bag
+    if info['FFR_RECORD_BAG'] == 'true':
+        if Path(bag).exists():
+            raise BagExistsError(f'bag folder {bag} exists already')
+        print(f'run_scenario.sh: {check_space(scenario, Path(bag))}', file=sys.stderr)
+    return info
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command line of the run scripts (see the module docstring)."""
     parser = argparse.ArgumentParser(prog='python -m ffr_bag.run_support')
     sub = parser.add_subparsers(dest='command', required=True)
     p_check = sub.add_parser('check', help='check a scenario file; print shell assignments')
     p_check.add_argument('params', type=Path)
-    p_prep = sub.add_parser('prepare', help='write the parameter file of a run (with overrides)')
-    p_prep.add_argument('params', type=Path)
-    p_prep.add_argument('out', type=Path)
-    p_prep.add_argument('--duration', type=float)
-    p_prep.add_argument('--mode', choices=PLANT_SECTION['mode'].choices)
-    p_space = sub.add_parser('space', help='refuse (exit 7) a run whose bag does not fit on its disk')
-    p_space.add_argument('params', type=Path)
-    p_space.add_argument('bag', type=Path)
+    p_start = sub.add_parser('start', help="write and check a run's parameter file, name its bag, check the "
+                             "disk (exit 7 when the bag cannot fit); print shell assignments")
+    p_start.add_argument('params', type=Path)
+    p_start.add_argument('run_params', type=Path, help="the run's own parameter file, written here")
+    p_start.add_argument('--out', type=Path, required=True, help="the run's output folder")
+    p_start.add_argument('--name', required=True, help="the run's name (the scenario file's stem)")
+    p_start.add_argument('--duration', type=float)
+    p_start.add_argument('--mode', choices=PLANT_SECTION['mode'].choices)
+    p_start.add_argument('--bag', default='', help='the bag folder (default: from bag_dir, else OUT/bag)')
     p_sum = sub.add_parser('summarise', help='bag -> timeseries.npz, summary.json, plots')
     p_sum.add_argument('--bag', type=Path, required=True)
     p_sum.add_argument('--params', type=Path, required=True)
@@ -524,19 +559,22 @@ def main(argv: list[str] | None = None) -> int:
     p_sum.add_argument('--no-plots', action='store_true')
     args = parser.parse_args(argv)
     try:
-        if args.command == 'prepare':
-            prepare(args.params, args.out, args.duration, args.mode)
+        if args.command == 'start':
+            try:
+                info = start_run(args.params, args.run_params, args.out, args.name, args.duration, args.mode,
+                                 args.bag)
+            except BagExistsError as error:
+                print(f'run_scenario.sh: {error}', file=sys.stderr)
+                return 2
+            except DiskSpaceError as error:
+                print(f'run_scenario.sh: not enough disk space: {error}', file=sys.stderr)
+                return EXIT_DISK_FULL
+            for key, value in info.items():
+                print(f'{key}={shlex.quote(str(value))}')
             return 0
         if args.command == 'check':
             for key, value in check(args.params).items():
                 print(f'{key}={shlex.quote(str(value))}')
-            return 0
-        if args.command == 'space':
-            try:
-                print(f'run_scenario.sh: {check_space(args.params, args.bag)}')
-            except DiskSpaceError as error:
-                print(f'run_scenario.sh: not enough disk space: {error}', file=sys.stderr)
-                return EXIT_DISK_FULL
             return 0
     except ParameterError as error:
         print(f'scenario file {str(args.params)!r}: {error}', file=sys.stderr)

@@ -52,22 +52,28 @@ def torque_reader_qos(depth: int, reliability: str) -> QoSProfile:
 class EitherReliability:
     """Two readers of one topic, reliable and best effort, delivering each sample once.
 
-    For the recorder of controller/torque, whose writer may be either kind: a reliable reader never
-    matches a best-effort writer, and a best-effort reader loses samples of a reliable writer
-    under load (measured: 4 of 301 torques missing from a bag on the loaded machine). Both
-    readers match a reliable writer, so its samples come twice: the second copy of the same bytes
-    is dropped (a sample's bytes carry its stamp, so two samples of one tick are alike only if
-    they are the same). ``subscription`` is the best-effort reader, which matches every writer.
+    For controller/torque, whose writer may be either kind (the recorder's reader, and the plant's
+    with ``torque_reliability: either``): a reliable reader never matches a best-effort writer, and
+    a best-effort reader loses samples of a reliable writer under load (measured: 4 of 301 torques
+    missing from a bag on the loaded machine). Both readers match a reliable writer, so its
+    samples come twice, in either order. Per distinct payload the balance (copies from the
+    reliable reader minus copies from the best-effort one) tells a second copy from a new
+    sample: a copy arriving while the other reader is ahead is the second copy of a sample already
+    delivered and is dropped; any other is delivered. So a payload that a writer sends n times is
+    delivered max(reliable, best-effort) times: n when either reader had all n (a flood of
+    identical samples included), and a torque sample (its bytes carry its stamp) once.
+    ``subscription`` is the best-effort reader, which matches every writer.
     """
 
-    #: Samples remembered for the duplicate check: a second of torques at 1 kHz and more.
+    #: Payloads remembered for the balance: a second of torques at 1 kHz and more.
     REMEMBERED = 4096
 
     def __init__(self, node, msg_type, topic: str, callback, depth: int, event_callbacks=None) -> None:
         from collections import OrderedDict
 
         self._callback = callback
-        self._seen: OrderedDict[bytes, int] = OrderedDict()  # bytes -> the reader that had them first
+        # payload -> copies from the reliable reader minus copies from the best-effort one
+        self._balance: OrderedDict[bytes, int] = OrderedDict()
         base = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth), durability=DurabilityPolicy.VOLATILE,
                           reliability=ReliabilityPolicy.RELIABLE)
         best_effort = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth),
@@ -75,23 +81,23 @@ class EitherReliability:
         # a best-effort writer is incompatible with the reliable reader by design: no warning
         from rclpy.event_handler import SubscriptionEventCallbacks
         quiet = SubscriptionEventCallbacks(incompatible_qos=lambda _event: None)
-        self.reliable = node.create_subscription(msg_type, topic, lambda data: self._on_sample(data, 0), base,
+        self.reliable = node.create_subscription(msg_type, topic, lambda data: self._on_sample(data, 1), base,
                                                  raw=True, event_callbacks=quiet)
-        self.subscription = node.create_subscription(msg_type, topic, lambda data: self._on_sample(data, 1),
+        self.subscription = node.create_subscription(msg_type, topic, lambda data: self._on_sample(data, -1),
                                                      best_effort, raw=True, event_callbacks=event_callbacks)
 
-    def _on_sample(self, data: bytes, reader: int) -> None:
+    def _on_sample(self, data: bytes, step: int) -> None:
+        """One copy from the reliable reader (`step` +1) or the best-effort one (-1)."""
         key = bytes(data)
-        first = self._seen.get(key)
-        if first is not None and first != reader:
-            del self._seen[key]  # the other reader's copy of the same sample: forget it
-            return
-        # new, or the same bytes again on the same reader (a writer repeating itself): a sample
-        self._seen[key] = reader
-        self._seen.move_to_end(key)
-        if len(self._seen) > self.REMEMBERED:
-            self._seen.popitem(last=False)
-        self._callback(data)
+        balance = self._balance.pop(key, 0)
+        second_copy = balance * step < 0  # the other reader is ahead on this payload
+        balance += step
+        if balance:
+            self._balance[key] = balance  # (re)inserted last: the oldest payloads go first
+            if len(self._balance) > self.REMEMBERED:
+                self._balance.popitem(last=False)
+        if not second_copy:
+            self._callback(data)
 
 
 def is_torque_topic(topic: str) -> bool:
