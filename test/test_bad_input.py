@@ -10,7 +10,7 @@
   (lockstep_timeout_s 0.5), counts a timeout per remaining tick, holds zero torque and completes
   the run; with stop it ends the run (fault_stop). Both leave a readable bag and a summary, and
   exit with code 6 (a node of the run was lost; docs/faults.md): the run is not the scenario's.
-- SIGINT and SIGTERM to run_scenario.sh mid-run: exit 130 / 143, a finalised bag whose ticks
+- SIGINT, SIGTERM and SIGHUP to run_scenario.sh mid-run: exit 130 / 143 / 129, a finalised bag whose ticks
   have no gaps, and a summary of what was recorded.
 - Malformed parameter files: a YAML syntax error, a bad value and an unknown key stop the run
   (and a node started directly) at start with exit code 2 and a message naming the parameter.
@@ -148,7 +148,7 @@ def test_controller_killed_mid_run(controller_killed):
         assert summary['stopped_early'] is True and summary['failure'] == 'fault_stop'
 
 
-@RUNS.cases((signal.SIGINT, signal.SIGTERM))
+@RUNS.cases((signal.SIGINT, signal.SIGTERM, signal.SIGHUP))
 def signalled_case(tmp_path_factory, signum: int):
     tmp_path = tmp_path_factory.mktemp(f'signal_{signum}')
     params = write_scenario(tmp_path / 'long.yaml', domain_id_for(f'signal_{signum}'), plant={'duration_s': 60.0})
@@ -165,7 +165,7 @@ def signalled(request):
     return RUNS.result(request)
 
 
-@pytest.mark.parametrize(('signalled', 'code'), [(signal.SIGINT, 130), (signal.SIGTERM, 143)],
+@pytest.mark.parametrize(('signalled', 'code'), [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)],
                          indirect=['signalled'])
 def test_signal_mid_run_leaves_a_finalised_bag(signalled, code):
     tmp_path, rc, output = signalled

@@ -40,7 +40,7 @@ RUNS = SideBySide(workers=3)
 # docs/faults.md holds the same table (test_faults_doc_matches_the_tests).
 FAULT_CASES = {
     'recorder killed (SIGKILL)': ('test_recorder_killed', 5, 'record_lost'),
-    'recorder stopped 5 s (SIGSTOP)': ('test_recorder_stopped', 0, 'completed'),
+    'recorder stopped 5 s (SIGSTOP)': ('test_recorder_stopped', 5, 'incomplete_record'),
     'messages missing from the bag': ('test_incomplete_record_is_named_per_topic', 5, 'incomplete_record'),
     'random bytes and a negative stamp on controller/torque (intruder_policy warn)': ('test_garbage_on_the_torque_topic', 0, 'completed'),
     'a second writer on controller/torque, a plant/state spoofer, a second plant': ('test_intruder_stops_the_run_and_is_named', 8, 'intruder'),
@@ -56,6 +56,7 @@ FAULT_CASES = {
     'controller killed (SIGKILL), stop': ('test_controller_killed_mid_run', 6, 'fault_stop'),
     'SIGINT mid-run': ('test_signal_mid_run_leaves_a_finalised_bag', 130, 'stopped_by_signal'),
     'SIGTERM mid-run': ('test_signal_mid_run_leaves_a_finalised_bag', 143, 'stopped_by_signal'),
+    'SIGHUP mid-run (the terminal closed)': ('test_signal_mid_run_leaves_a_finalised_bag', 129, 'stopped_by_signal'),
     'second Ctrl-C during the summary': ('test_second_ctrl_c_during_the_summary', 130, 'stopped_by_signal'),
     'bad parameter file or node parameter': ('test_bad_value_stops_the_run_at_start', 2, ''),
     'peers never come (startup timeout)': ('test_startup_timeout', 4, 'startup_timeout'),
@@ -172,8 +173,9 @@ def recorder_stopped(request):
 def test_recorder_stopped(recorder_stopped):
     """SIGSTOP of the recorder for 5 s (it used to lose 2450 messages silently): the summary's
     per-topic shortfall is exactly what the nodes published and the bag lacks, and the exit code
-    follows it (5 when anything is missing, 0 when the reliable queues held it all: measured here,
-    Fast DDS holds the loop back while the recorder is stopped, and nothing is lost)."""
+    follows it: 5 when anything is missing (measured every time: the loop runs on at ~300 ticks/s
+    and the writers' keep-last 1000 histories overwrite what the stopped recorder has not taken;
+    docs/faults.md), 0 were the queues to hold it all."""
     out, code, output = recorder_stopped
     summary = _summary(out)
     record = summary['record']

@@ -42,6 +42,11 @@ XCDR1, config/cyclonedds/localhost.xml for the bench's localhost discovery), in 
 - ``xcdr2``: the same computer writing XCDR2 is refused by the plant's reader (Fast DDS 2.14
   reads XCDR1 only): no tick is commanded, the run ends at the start-up timeout (exit 4) and the
   plant's log names the incompatible policy (INVALID) and the writer.
+
+And ``best_effort_refused``: with ``torque_reliability: reliable`` the rclpy computer writing best
+effort never matches (a reader may not ask for more than a writer offers): exit 4 at the start-up
+timeout, the plant's log naming the writer and the policy (RELIABILITY). The default, ``either``,
+takes both kinds (the two rclpy cases above).
 """
 from __future__ import annotations
 
@@ -128,14 +133,41 @@ def _run_case(name: str, root: Path, results: dict) -> None:
     results[name] = result
 
 
+# The plant asking for more than a writer offers: with torque_reliability reliable a best-effort
+# flight computer never matches (DDS's request/offer rule), and the plant says so naming it.
+REFUSED_CASES = {'best_effort_refused': {'torque_reliability': 'reliable'}}
+
+
+def _run_refused_case(name: str, root: Path, results: dict) -> None:
+    domain = concurrent_runs.domain_for('flight_computer', name)
+    params = write_scenario(root / f'{name}.yaml', domain, plant={'duration_s': 1.0, **REFUSED_CASES[name]})
+    result: dict = {'out': root / name}
+    try:
+        with ProcessGroup(ros_environment(domain), root / f'{name}_fc_logs') as group:
+            group.start('flight_computer', [sys.executable, str(EXTERNAL), '--gain', str(GAIN), '--limit', '50.0',
+                                            '--best-effort'])
+            done = run_scenario(params, root / name, '--no-controller', '--startup-timeout', '6', timeout=240)
+            result['returncode'], result['stdout'] = done.returncode, done.stdout + done.stderr
+            result['fc_log'] = group.log('flight_computer')
+    except Exception as error:  # noqa: BLE001 - reported by the tests that read this case
+        result['error'] = repr(error)
+    results[name] = result
+
+
 def _case(name: str, root: Path, results: dict) -> None:
-    (_run_cyclone_case if name in CYCLONE_CASES else _run_case)(name, root, results)
+    if name in CYCLONE_CASES:
+        _run_cyclone_case(name, root, results)
+    elif name in REFUSED_CASES:
+        _run_refused_case(name, root, results)
+    else:
+        _run_case(name, root, results)
 
 
 # The real-time run is paced by the wall clock: beside four lock-step runs on two cores its flight
 # computer was starved of the CPU (fewer than 95 % of the ticks commanded), so it runs alone after them.
 ALONE = ('cyclone_realtime',)
-concurrent_runs.register('flight_computer', tuple(n for n in (*CASES, *CYCLONE_CASES) if n not in ALONE), _case,
+concurrent_runs.register('flight_computer',
+                         tuple(n for n in (*CASES, *CYCLONE_CASES, *REFUSED_CASES) if n not in ALONE), _case,
                          group='computers')
 
 
@@ -270,3 +302,17 @@ def test_cyclone_xcdr2_writer_is_refused_and_named(runs):
     log = (run['out'] / 'logs' / 'plant.log').read_text()
     assert 'incompatible QoS, last policy INVALID' in log, log
     assert 'no ROS node (a plain DDS writer)' in log
+
+
+def test_best_effort_writer_refused_by_a_reliable_torque_reader_is_named(runs):
+    """torque_reliability reliable: the best-effort computer never matches, the run ends at the
+    start-up timeout (exit 4) and the plant's log names the writer and the policy (RELIABILITY)."""
+    run = runs['best_effort_refused']
+    assert 'error' not in run, run.get('error')
+    assert run['returncode'] == 4, run['stdout'] + run.get('fc_log', '')
+    report = json.loads((run['out'] / 'plant_report.json').read_text())
+    assert report['outcome'] == 'startup_timeout' and report['torque_reliability'] == 'reliable'
+    log = (run['out'] / 'logs' / 'plant.log').read_text()
+    assert "does not match the plant's reader (torque_reliability reliable): incompatible QoS, last policy " \
+           'RELIABILITY' in log, log
+    assert 'external_rate_damper' in log and 'best_effort' in log, log

@@ -124,8 +124,10 @@ def test_intruder_stops_the_run_and_is_named(cases, case):
     assert named['what'] in summary['intruders']
     with open_bag_reader(run['out'] / 'bag') as reader:
         outcomes = [m.message for m in reader.messages(['/plant/outcome'])]
-    # the bag records every plant/outcome on the domain: a second plant's own (it stops too) as well
-    assert len(outcomes) == (2 if case == 'plant' else 1)
+    # the bag records every plant/outcome on the domain: a second plant's own too when it came
+    # before the recorder closed (it stops on seeing ours; whether first is a race between two
+    # processes the run does not own), so ours is asserted, the other only counted
+    assert len(outcomes) in ((1, 2) if case == 'plant' else (1,))
     ours = [o for o in outcomes if o.message == report['outcome']]
     assert len(ours) == 1 and ours[0].level == 2  # 2: DiagnosticStatus.ERROR
     assert any(kv.value == named['what'] for kv in ours[0].values)
