@@ -19,8 +19,8 @@ Parameters:
   ``ready_topics`` (default: all of ``topics``) has at least one matched publisher, so that a
   process that must not publish before the recorder listens (the lock-step plant) can wait for it.
 - ``stats_file`` (string, optional): a JSON file rewritten (atomically) every second and at the
-  end: messages per topic, stamps that could not be read, and the recorder's ``state`` (``recording``, ``closed``, ``disk_full``,
-  ``write_failed``) with the error, for the run script.
+  end: messages per topic, stamps that could not be read, and the recorder's ``state``
+  (``recording``, ``closed``, ``disk_full``, ``write_failed``) with the error, for the run script.
 
 The bag is written by ``ffr.bagfile.mcap_bag.BagWriter``: every message as the bytes it arrived
 as (raw subscriptions; nothing is parsed but the leading stamp with ``timestamp_source:=header``),
@@ -348,7 +348,7 @@ class RecorderNode(Node):
             # No message-lost event: with the events executor, taking it while Fast DDS reports a
             # loss deadlocks the recorder (rmw_fastrtps' take_event / on_sample_lost lock-order
             # inversion, fixed upstream in ros2/rmw_fastrtps#890, not in the pinned Jazzy wheels;
-            # seen here in 1 of 4 recorder pauses). What is missing is found by comparing the bag
+            # seen here in 2 of 7 five-second pauses). What is missing is found by comparing the bag
             # with what the nodes published (ffr_bag.run_support.record_check).
             recording.subscription = self.create_subscription(
                 msg_class, recording.topic, on_message, self._qos, raw=True)
