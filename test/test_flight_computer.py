@@ -165,7 +165,10 @@ def _case(name: str, root: Path, results: dict) -> None:
 
 # The real-time run is paced by the wall clock: beside four lock-step runs on two cores its flight
 # computer was starved of the CPU (fewer than 95 % of the ticks commanded), so it runs alone after them.
-ALONE = ('cyclone_realtime',)
+# So does the 10 kHz flood: the plant reads a reliable writer with both torque readers (20 000
+# samples/s to take and refuse), and beside four runs on two cores its readers' keep-last
+# histories overflowed and evicted the tick's own command (timeout at tick 462 of 501).
+ALONE = ('cyclone_realtime', 'reliable_after')
 concurrent_runs.register('flight_computer',
                          tuple(n for n in (*CASES, *CYCLONE_CASES, *REFUSED_CASES) if n not in ALONE), _case,
                          group='computers')

@@ -219,6 +219,9 @@ def test_run_overrides_keep_numbers_numbers(tmp_path):
     """run_scenario.sh --duration rewrote the file with PyYAML, which quoted `1e-3` as a string."""
     path = _scenario(tmp_path, "dt: 1e-3\nduration_s: 2.0")
     copy = tmp_path / "run.yaml"
-    assert _run_support("prepare", str(path), str(copy), "--duration", "3").returncode == 0
+    done = _run_support("start", str(path), str(copy), "--out", str(tmp_path / "out"), "--name", "run",
+                        "--duration", "3")
+    assert done.returncode == 0, done.stderr
+    assert f"BAG={tmp_path / 'out' / 'bag'}" in done.stdout  # the default bag folder, named for the script
     scenario = _build(copy)
     assert scenario.plant_config.dt == 1e-3 and scenario.plant_config.duration_s == 3.0

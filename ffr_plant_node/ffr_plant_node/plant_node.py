@@ -279,8 +279,10 @@ class PlantNode(Node):
         if self.torque_reliability == 'either':
             # A reliable writer's samples on both readers, each kept once; `torque_sub` is the
             # best-effort one, which matches every writer (handshake, writer counts, events).
-            self.torque_readers = EitherReliability(self, Vector3Stamped, self.torque_topic, self._on_torque,
-                                                    torque_depth, event_callbacks=torque_events)
+            self.torque_readers = EitherReliability(
+                self, Vector3Stamped, self.torque_topic, self._on_torque, torque_depth, event_callbacks=torque_events,
+                reliable_events=SubscriptionEventCallbacks(matched=self._on_torque_matched,
+                                                           incompatible_qos=self._on_torque_mismatch))
             self.torque_sub = self.torque_readers.subscription
         else:
             self.torque_sub = self.create_subscription(
@@ -428,6 +430,12 @@ class PlantNode(Node):
         """From tick 0 on, the torque writers matched now are the controller; any other is foreign."""
         present = intruders.writers(self, self.torque_topic)
         self.report.torque_writers = [e.as_dict() for e in present]
+        readers = getattr(self, 'torque_readers', None)
+        if readers is not None and present and all(e.reliability == 'reliable' for e in present):
+            # torque_reliability either with a reliable controller: its samples on one reader only
+            readers.keep_reliable_only(self)
+            self.torque_sub = readers.subscription
+            self.get_logger().info(f'{self.torque_topic}: every writer is reliable; read with the reliable reader only')
         # One controller: when several writers are there already, none is trusted.
         self.allowed_torque_gids = frozenset(e.gid for e in present) if len(present) <= 1 else frozenset()
         self.graph_changed = True

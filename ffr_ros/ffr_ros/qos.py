@@ -62,16 +62,21 @@ class EitherReliability:
     delivered and is dropped; any other is delivered. So a payload that a writer sends n times is
     delivered max(reliable, best-effort) times: n when either reader had all n (a flood of
     identical samples included), and a torque sample (its bytes carry its stamp) once.
-    ``subscription`` is the best-effort reader, which matches every writer.
+    ``subscription`` is the best-effort reader, which matches every writer, until
+    ``keep_reliable_only``. `event_callbacks` are the best-effort reader's; `reliable_events`, if
+    given, the reliable reader's (its incompatible-QoS event, raised by every best-effort writer,
+    is not passed on while both readers read).
     """
 
     #: Payloads remembered for the balance: a second of torques at 1 kHz and more.
     REMEMBERED = 4096
 
-    def __init__(self, node, msg_type, topic: str, callback, depth: int, event_callbacks=None) -> None:
+    def __init__(self, node, msg_type, topic: str, callback, depth: int, event_callbacks=None,
+                 reliable_events=None) -> None:
         from collections import OrderedDict
 
         self._callback = callback
+        self._single = False  # the best-effort reader is gone (keep_reliable_only)
         # payload -> copies from the reliable reader minus copies from the best-effort one
         self._balance: OrderedDict[bytes, int] = OrderedDict()
         base = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth), durability=DurabilityPolicy.VOLATILE,
@@ -79,15 +84,37 @@ class EitherReliability:
         best_effort = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(depth),
                                  durability=DurabilityPolicy.VOLATILE, reliability=ReliabilityPolicy.BEST_EFFORT)
         # a best-effort writer is incompatible with the reliable reader by design: no warning
+        # while the best-effort reader takes its samples
         from rclpy.event_handler import SubscriptionEventCallbacks
-        quiet = SubscriptionEventCallbacks(incompatible_qos=lambda _event: None)
+        incompatible = getattr(reliable_events, 'incompatible_qos', None)
+        quiet = SubscriptionEventCallbacks(
+            matched=getattr(reliable_events, 'matched', None),
+            incompatible_qos=lambda event: incompatible(event) if self._single and incompatible else None)
         self.reliable = node.create_subscription(msg_type, topic, lambda data: self._on_sample(data, 1), base,
                                                  raw=True, event_callbacks=quiet)
         self.subscription = node.create_subscription(msg_type, topic, lambda data: self._on_sample(data, -1),
                                                      best_effort, raw=True, event_callbacks=event_callbacks)
 
+    def keep_reliable_only(self, node) -> None:
+        """Read with the reliable reader alone from now on (`subscription` becomes it).
+
+        For a reader whose every writer is reliable (the plant's, at tick 0, with its flight
+        computer matched): the best-effort copies only cost their taking and their refusal, twice
+        the work of a flood, which on the loaded machine overflowed the reader histories. A
+        best-effort writer arriving later raises the reliable reader's incompatible-QoS event.
+        """
+        if self._single:
+            return
+        self._single = True
+        node.destroy_subscription(self.subscription)
+        self.subscription = self.reliable
+        self._balance.clear()
+
     def _on_sample(self, data: bytes, step: int) -> None:
         """One copy from the reliable reader (`step` +1) or the best-effort one (-1)."""
+        if self._single:
+            self._callback(data)
+            return
         key = bytes(data)
         balance = self._balance.pop(key, 0)
         second_copy = balance * step < 0  # the other reader is ahead on this payload

@@ -44,7 +44,8 @@ def _run(root: Path) -> None:
         samples: list[tuple[float, int]] = []
         with RunningScenario(params, out, '--no-plots') as run:
             _RUNNING.append(run)
-            run.wait_for_log('plant', 'tick 0 commanded', timeout=120)
+            # building the stack plant took 40 s beside the suite, 121 s in a fresh clone (numba's cache empty)
+            run.wait_for_log('plant', 'tick 0 commanded', timeout=600)
             plant = run.pid_of('plant')
             start = time.monotonic()
             while run.process.poll() is None:
