@@ -55,6 +55,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.subscription import Subscription
+from rclpy.task import Future
 from rosbags.typesys.base import Nodetype
 
 from ffr.bagfile.mcap_bag import BagWriter
@@ -141,9 +142,12 @@ def leading_stamp_ns(raw: bytes, offset: int = 0) -> int:
     The stamp (int32 sec, uint32 nanosec) is the first thing after the encapsulation header and
     is 4-byte aligned there, in the byte order the encapsulation header names.
     """
-    order = '<' if raw[1] & 1 else '>'
-    sec, nanosec = struct.unpack_from(f'{order}iI', raw, _CDR_HEADER_BYTES + offset)
+    sec, nanosec = (_STAMP_LE if raw[1] & 1 else _STAMP_BE).unpack_from(raw, _CDR_HEADER_BYTES + offset)
     return sec * 1_000_000_000 + nanosec
+
+
+_STAMP_LE = struct.Struct('<iI')
+_STAMP_BE = struct.Struct('>iI')
 
 
 @dataclass
@@ -507,15 +511,23 @@ def _import_message_class(msgtype: str) -> type:
 
 
 def spin_until_stopped(node: RecorderNode, executor: EventsExecutor, stop: StopFlag) -> None:
-    """Spin in short slices (the EventsExecutor's untimed spin hangs) until a stop signal."""
+    """Spin in slices of SPIN_PERIOD_S (the EventsExecutor's untimed spin hangs) until a stop signal.
+
+    Each slice takes every message that arrives within it inside the executor
+    (``spin_until_future_complete`` on a future that never completes), instead of one
+    ``spin_once`` and one pass of this loop per message: the loop's bookkeeping (discovery, ready
+    file, chunk age, stats) runs once a slice, and the recorder, which competes with the loop's
+    nodes for the machine's cores, spends less CPU per message.
+    """
     next_discovery = 0.0
+    slice_end = Future()  # never completed: each spin lasts its whole slice
     while stop.signal_name is None and rclpy.ok() and node.state == 'recording':
         now = time.monotonic()
         if now >= next_discovery:
             node.discover_types()
             next_discovery = now + 0.1
         node.write_ready_file()
-        executor.spin_once(timeout_sec=SPIN_PERIOD_S)
+        executor.spin_until_future_complete(slice_end, timeout_sec=SPIN_PERIOD_S)
         node.tick()
 
 

@@ -255,18 +255,34 @@ class BagWriter:
 
     def write(self, channel_id: int, timestamp_ns: int, data: bytes, sequence: int = 0) -> None:
         """Append one message's bytes at `timestamp_ns` (log and publish time) to the open chunk."""
-        if not self._chunk:
+        # Called for every message the recorder takes (about ten per control tick), on the cores
+        # the loop runs on: plain comparisons and local names instead of min/max and helper calls.
+        chunk = self._chunk
+        if not chunk:
             self._chunk_opened = time.monotonic()
             self._chunk_start_ns = self._chunk_end_ns = timestamp_ns
-        self._chunk_index.setdefault(channel_id, []).append((timestamp_ns, len(self._chunk)))
-        self._chunk += _MESSAGE_HEAD.pack(Opcode.MESSAGE, _MESSAGE_FIELDS_BYTES + len(data), channel_id,
-                                          sequence & 0xFFFFFFFF, timestamp_ns, timestamp_ns)
-        self._chunk += data
-        self._chunk_start_ns = min(self._chunk_start_ns, timestamp_ns)
-        self._chunk_end_ns = max(self._chunk_end_ns, timestamp_ns)
-        self.contents.note_message(channel_id, timestamp_ns)
+        elif timestamp_ns < self._chunk_start_ns:
+            self._chunk_start_ns = timestamp_ns
+        elif timestamp_ns > self._chunk_end_ns:
+            self._chunk_end_ns = timestamp_ns
+        entries = self._chunk_index.get(channel_id)
+        if entries is None:
+            entries = self._chunk_index[channel_id] = []
+        entries.append((timestamp_ns, len(chunk)))
+        chunk += _MESSAGE_HEAD.pack(Opcode.MESSAGE, _MESSAGE_FIELDS_BYTES + len(data), channel_id,
+                                    sequence & 0xFFFFFFFF, timestamp_ns, timestamp_ns)
+        chunk += data
+        contents = self.contents
+        counts = contents.counts
+        counts[channel_id] = counts.get(channel_id, 0) + 1  # as BagContents.note_message
+        if contents.start_ns is None:
+            contents.start_ns = contents.end_ns = timestamp_ns
+        elif timestamp_ns < contents.start_ns:
+            contents.start_ns = timestamp_ns
+        elif timestamp_ns > contents.end_ns:
+            contents.end_ns = timestamp_ns
         self.channels[channel_id].count += 1
-        if len(self._chunk) >= self._chunk_bytes:
+        if len(chunk) >= self._chunk_bytes:
             self.flush()
 
     def tick(self) -> None:
