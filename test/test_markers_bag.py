@@ -170,3 +170,32 @@ def test_packed_marker_bytes_are_the_standard_cdr():
     reference = deserialize_message(serialize_message(marker_array(markers, t_ns)), MarkerArray)
     assert len(packed.markers) == len(markers) and packed == reference
 
+
+
+def test_packed_marker_bytes_at_every_alignment():
+    """The packed MarkerArray CDR (constant runs packed once) equals, byte for byte, the field-by-field
+    writer, and decodes to the message rclpy builds, for strings, point and colour counts that put
+    every variable-length field at each offset mod 8 (random markers, fixed seed). Bytes are not
+    compared with rclpy's serialisation: it leaves its alignment padding unset."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from visualization_msgs.msg import MarkerArray
+
+    from ffr.report import markers as scene_markers
+    from ffr_ros.markers import marker_array, marker_array_cdr, marker_array_cdr_reference
+
+    rng = np.random.default_rng(7)
+    kinds = (scene_markers.CUBE, scene_markers.ARROW, scene_markers.LINE_STRIP, scene_markers.LINE_LIST,
+             scene_markers.TEXT)
+    for case in range(40):
+        markers = [scene_markers.Marker(
+            'n' * int(rng.integers(0, 9)), int(rng.integers(-3, 4)), kinds[int(rng.integers(0, len(kinds)))],
+            tuple(rng.normal(size=3)), tuple(rng.random(4)), position=rng.normal(size=3),
+            orientation=rng.normal(size=4), points=rng.normal(size=(int(rng.integers(0, 4)), 3)),
+            colors=rng.random((int(rng.integers(0, 3)), 4)), text='é' * int(rng.integers(0, 5)) + 't' * int(rng.integers(0, 4)))
+            for _ in range(int(rng.integers(0, 5)))]
+        frame_id = 'f' * int(rng.integers(1, 8))
+        t_ns = int(rng.integers(0, 10**12))
+        packed = marker_array_cdr(markers, t_ns, frame_id)
+        assert packed == marker_array_cdr_reference(markers, t_ns, frame_id), case
+        rclpy_message = deserialize_message(serialize_message(marker_array(markers, t_ns, frame_id)), MarkerArray)
+        assert deserialize_message(packed, MarkerArray) == rclpy_message, case  # float32 colours on both sides

@@ -150,6 +150,95 @@ def marker_array_cdr(markers: Iterable[scene_markers.Marker], t_ns: int,
     times cheaper than building the rclpy message and having it serialised)."""
     markers = list(markers)
     sec, nanosec = divmod(int(t_ns), 1_000_000_000)
+    buffer = bytearray(b'\x00\x01\x00\x00')
+    buffer += _UINT32.pack(len(markers))
+    head = _STAMP.pack(sec, nanosec) + _cdr_string(frame_id)  # header: stamp and frame_id
+    for m in markers:
+        _encode_marker_fast(buffer, m, head)
+    return bytes(buffer)
+
+
+# The same bytes as _encode_marker, with the constant runs packed once: the plant sends one array
+# every few ticks, and the generic writer's two dozen pack calls per marker were most of its cost.
+_UINT32 = struct.Struct('<I')
+_STAMP = struct.Struct('<iI')
+_KIND_ACTION = struct.Struct('<iii')
+_POSE_SCALE_COLOUR = struct.Struct('<10d4f')  # pose (7 d), scale (3 d), then colour (4 f), no padding between
+# lifetime (int32 0, uint32 0) and frame_locked False: 4-aligned after the colour
+_LIFETIME_FRAME_LOCKED = bytes(9)
+
+
+def _cdr_string(text: str) -> bytes:
+    """A CDR string (uint32 length with the NUL, the bytes, the NUL), to be written 4-aligned."""
+    data = text.encode('utf-8') + b'\x00'
+    return _UINT32.pack(len(data)) + data
+
+
+def _tail(start_mod_4: int, write: Callable[[_CdrWriter], None]) -> bytes:
+    """The bytes `write` appends to a _CdrWriter whose body offset is `start_mod_4` (mod 4)."""
+    w = _CdrWriter()
+    w.buffer += bytes(start_mod_4)
+    before = len(w.buffer)
+    write(w)
+    return bytes(w.buffer[before:])
+
+
+def _texture_fields(w: _CdrWriter) -> None:
+    w.string('')                                            # texture_resource
+    w.pack('iI', 4, 0, 0)                                   # texture.header.stamp
+    w.string('')                                            # texture.header.frame_id
+    w.string('')                                            # texture.format
+    w.pack('I', 4, 0)                                       # texture.data
+    w.pack('I', 4, 0)                                       # uv_coordinates
+
+
+def _mesh_fields(w: _CdrWriter) -> None:
+    w.string('')                                            # mesh_resource
+    w.string('')                                            # mesh_file.filename
+    w.pack('I', 4, 0)                                       # mesh_file.data
+    w.pack('?', 1, False)                                   # mesh_use_embedded_materials
+
+
+# Only 4-byte alignment inside each run: its bytes depend on the start offset mod 4 alone.
+_TEXTURE = _tail(0, _texture_fields)  # always starts 4-aligned (after the colours' float32s)
+_MESH = tuple(_tail(r, _mesh_fields) for r in range(4))  # starts after the text: any offset
+_PAD = tuple(bytes(n) for n in range(8))
+
+
+def _encode_marker_fast(b: bytearray, m: scene_markers.Marker, head: bytes) -> None:
+    """Append one Marker (as _encode_marker does) to `b`, a CDR buffer with its 4-byte header."""
+    b += _PAD[-(len(b) - 4) % 4]
+    b += head                                               # header.stamp, header.frame_id
+    b += _PAD[-(len(b) - 4) % 4]
+    b += _cdr_string(m.ns)
+    b += _PAD[-(len(b) - 4) % 4]
+    b += _KIND_ACTION.pack(int(m.id), _KINDS[m.kind], MarkerMsg.ADD)
+    b += _PAD[-(len(b) - 4) % 8]
+    p, q, sc, c = m.position, m.orientation, m.scale, m.color
+    b += _POSE_SCALE_COLOUR.pack(float(p[0]), float(p[1]), float(p[2]), float(q[0]), float(q[1]), float(q[2]),
+                                 float(q[3]), float(sc[0]), float(sc[1]), float(sc[2]),
+                                 float(c[0]), float(c[1]), float(c[2]), float(c[3]))
+    b += _LIFETIME_FRAME_LOCKED
+    b += _PAD[-(len(b) - 4) % 4]
+    points = np.asarray(m.points, dtype='<f8').reshape(-1, 3)
+    b += _UINT32.pack(points.shape[0])
+    if points.shape[0]:
+        b += _PAD[-(len(b) - 4) % 8]
+        b += points.tobytes()
+    colors = np.asarray(m.colors, dtype='<f4').reshape(-1, 4)
+    b += _UINT32.pack(colors.shape[0])
+    b += colors.tobytes()
+    b += _TEXTURE
+    b += _cdr_string(m.text)
+    b += _MESH[(len(b) - 4) % 4]
+
+
+def marker_array_cdr_reference(markers: Iterable[scene_markers.Marker], t_ns: int,
+                               frame_id: str = topics.INERTIAL_FRAME_ID) -> bytes:
+    """``marker_array_cdr`` written field by field with the generic writer (the layout as the
+    message definition reads; kept to check the packed version against)."""
+    markers = list(markers)
+    sec, nanosec = divmod(int(t_ns), 1_000_000_000)
     w = _CdrWriter()
     w.pack('I', 4, len(markers))
     for m in markers:
