@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-SCRIPTS = ["bench_table1.py", "bench_campaign.py", "bench_ros.py", "bench_sync_attitude.py", "bench_markers.py"]
+SCRIPTS = ["bench_table1.py", "bench_campaign.py", "bench_ros.py", "bench_sync_attitude.py", "bench_markers.py", "bench_recorder.py"]
 
 
 def main() -> int:
