@@ -7,6 +7,7 @@ One run per fault, shared by its assertions (module-scoped fixtures), with short
 """
 from __future__ import annotations
 
+import errno
 import json
 import os
 import random
@@ -301,6 +302,18 @@ def _mount_tmpfs(folder: Path, size: str) -> None:
         pytest.skip(f'cannot mount a small tmpfs here: {done.stderr.strip()}')
 
 
+def _fill(path: Path, size: int) -> None:
+    """Write `size` bytes to `path`, or as many as fit: the recorder writes into the same small disk
+    meanwhile and may fill it first (then the filler's own write meets ENOSPC: the disk is full,
+    which is what the test wants)."""
+    try:
+        with open(path, 'wb') as filler:
+            filler.write(b'\0' * max(0, size))
+    except OSError as error:
+        if error.errno != errno.ENOSPC:
+            raise
+
+
 def _unmount(folder: Path) -> None:
     subprocess.run(['umount', '-l', str(folder)], capture_output=True)
 
@@ -316,8 +329,7 @@ def disk_full_run_case(tmp_path_factory):
         with RunningScenario(params, out, '--no-plots', '--bag', str(disk / 'bag')) as run:
             run.wait_for_log('plant', 'tick 0 commanded')
             free = shutil.disk_usage(disk).free
-            with open(disk / 'filler', 'wb') as filler:
-                filler.write(b'\0' * max(0, free - 64 * 1024))
+            _fill(disk / 'filler', free - 64 * 1024)
             code, output = run.wait(timeout=120)
         bag_copy = tmp / 'bag'
         shutil.copytree(disk / 'bag', bag_copy)
@@ -355,8 +367,7 @@ def output_disk_full_run_case(tmp_path_factory):
         with RunningScenario(params, out, '--no-plots') as run:
             run.wait_for_log('plant', 'tick 0 commanded')
             free = shutil.disk_usage(disk).free
-            with open(disk / 'filler', 'wb') as filler:
-                filler.write(b'\0' * max(0, free - 64 * 1024))
+            _fill(disk / 'filler', free - 64 * 1024)
             code, output = run.wait(timeout=120)
         (disk / 'filler').unlink()  # room again, to copy what the run left
         left = tmp / 'left'
