@@ -131,17 +131,9 @@ def _encode_marker(w: _CdrWriter, m: scene_markers.Marker, sec: int, nanosec: in
     colors = np.asarray(m.colors, dtype='<f4').reshape(-1, 4)
     w.pack('I', 4, colors.shape[0])
     w.buffer += colors.tobytes()
-    w.string('')                                            # texture_resource
-    w.pack('iI', 4, 0, 0)                                   # texture.header.stamp
-    w.string('')                                            # texture.header.frame_id
-    w.string('')                                            # texture.format
-    w.pack('I', 4, 0)                                       # texture.data
-    w.pack('I', 4, 0)                                       # uv_coordinates
+    _texture_fields(w)
     w.string(m.text)
-    w.string('')                                            # mesh_resource
-    w.string('')                                            # mesh_file.filename
-    w.pack('I', 4, 0)                                       # mesh_file.data
-    w.pack('?', 1, False)                                   # mesh_use_embedded_materials
+    _mesh_fields(w)
 
 
 def marker_array_cdr(markers: Iterable[scene_markers.Marker], t_ns: int,
