@@ -24,7 +24,7 @@ from ffr.gnc.laws.momentum_braking import (
 from ffr.gnc.saturation import Saturation
 from ffr.loop.batch import execute
 from ffr.loop.closed_loop import run_closed_loop
-from ffr.loop.momentum_bound import bound_record, detumble_time_bound
+from ffr.loop.momentum_bound import bound_record, detumble_time_bound, invariant_time_bound
 from ffr.plant.rigid import RigidPlant
 from ffr.plant.sensors import SensorModel
 from ffr.scenario.factory import controller_design
@@ -110,10 +110,66 @@ def test_bound_holds_for_the_law_on_the_rigid_stack():
     rate = -np.diff(h) / np.diff(ts.t)
     assert np.max(rate) <= 50.0 * math.sqrt(3.0) * (1.0 + 1e-6)
     assert (h[0] - h[-1]) / 60.0 > 1.1 * 50.0
+    # the invariant bound's premise on the same run: sqrt(Q), Q = sum (1/J_y - 1/J_i) H_i^2 (the
+    # x-z face's momentum, which the y torque cannot change), falls at most
+    # T sqrt(sum (1/J_y - 1/J_i)); 1e-3 relative: the plant's 1 ms integration of the gyroscopic term
+    w = 1.0 / J_STACK[1, 1] - 1.0 / np.diag(J_STACK)
+    sqrt_q = np.sqrt(((ts.omega @ J_STACK) ** 2) @ w)
+    assert np.max(-np.diff(sqrt_q) / np.diff(ts.t)) <= 50.0 * math.sqrt(w.sum()) * (1.0 + 1e-3)
     record = bound_record(J_STACK, omega0, np.full(3, 50.0), math.radians(0.01), 600.0, 60.0)
     assert record["bound_no_tolerance_s"] == pytest.approx(133.47, abs=0.01)   # the issue's 133.5 s
     assert not record["infeasible"]
     assert bound_record(J_STACK, omega0, np.full(3, 10.0), math.radians(0.01), 600.0, 60.0)["infeasible"]
+
+
+def test_invariant_bound_counts_only_the_torque_that_can_brake_the_face():
+    """The bound from the gyroscopic invariants (momentum_bound, (3)) on the rigid stack:
+
+    * the torque about the axis of least inertia (y) cannot change Q = sum (1/J_y - 1/J_i) H_i^2:
+      with y torque only (50 N m, 20 s from 3.5 deg/s about all axes, where H precesses by tens of
+      degrees) Q stays put to 1e-4 relative (the 1 ms integration), while H_y and |H| fall;
+    * from 3.5 deg/s about z at +/-10 N m it is sqrt(1/J_y - 1/J_z) |H_z| / (T sqrt(2/J_y - 1/J_x - 1/J_z))
+      less the tolerance's residual: 578.6 s, so with the 60 s hold the 600 s cell is infeasible,
+      which |H| / (sqrt(3) T) (471 s) did not show; from all axes at +/-50 N m it is 161.3 s (the
+      x-z face braked at sqrt(2) T), above the 133.0 s of (2);
+    * it is tight where it should be: an axisymmetric body (J_x = J_z) with H on the x-z diagonal,
+      braked at the x-z corner, stops in the bound to the sampling (the y axis cannot help)."""
+    omega0 = np.deg2rad([3.5, 3.5, 3.5])
+    plant = RigidPlant(J_STACK, step=1e-3, omega0_BN_B=omega0)
+    w = 1.0 / J_STACK[1, 1] - 1.0 / np.diag(J_STACK)
+    q = [float(((J_STACK @ omega0) ** 2) @ w)]
+    for _ in range(200):
+        plant.advance(np.array([0.0, -50.0, 0.0]), 0.1)
+        q.append(float(((J_STACK @ plant.hub_state().omega_BN_B) ** 2) @ w))
+    assert np.max(np.abs(np.asarray(q) / q[0] - 1.0)) < 1e-4
+    # while the torque really acts: H_y (1667 N m s) falls by more than half, |H| by 50 N m s and more
+    h_end = J_STACK @ plant.hub_state().omega_BN_B
+    assert h_end[1] < 0.5 * J_STACK[1, 1] * omega0[1]
+    assert np.linalg.norm(h_end) < np.linalg.norm(J_STACK @ omega0) - 50.0
+
+    c = 1.0 / np.diag(J_STACK)
+    tol = math.radians(0.01)
+    hz = J_STACK[2, 2] * math.radians(3.5)
+    residual = math.sqrt((c[1] - c[0]) * (J_STACK[0, 0] * tol) ** 2 + (c[1] - c[2]) * (J_STACK[2, 2] * tol) ** 2)
+    expected = (math.sqrt(c[1] - c[2]) * hz - residual) / (10.0 * math.sqrt(2.0 * c[1] - c[0] - c[2]))
+    record = bound_record(J_STACK, np.deg2rad([0.0, 0.0, 3.5]), np.full(3, 10.0), tol, 600.0, 60.0)
+    assert record["bound_invariant_s"] == pytest.approx(expected, rel=1e-9)
+    assert record["bound_s"] == record["bound_invariant_s"] == pytest.approx(578.6, abs=0.1)
+    assert record["bound_box_s"] == pytest.approx(471.1, abs=0.1) and record["infeasible"]
+    stack = bound_record(J_STACK, omega0, np.full(3, 50.0), tol, 600.0, 60.0)
+    assert stack["bound_s"] == pytest.approx(161.3, abs=0.1) and stack["bound_kind"] == "invariant"
+
+    j = np.diag([1000.0, 200.0, 1000.0])
+    omega0 = np.array([0.01, 0.0, 0.01])
+    bound, _ = invariant_time_bound(j, j @ omega0, 5.0)
+    plant = RigidPlant(j, step=1e-3, omega0_BN_B=omega0)
+    t, dt = 0.0, 0.01
+    while np.linalg.norm(plant.hub_state().omega_BN_B) > 1e-9 and t < 3.0 * bound:
+        h = j @ plant.hub_state().omega_BN_B
+        plant.advance(-np.minimum(5.0, np.abs(h) / dt) * np.sign(h) * np.array([1.0, 0.0, 1.0]), dt)
+        t += dt
+    assert t == pytest.approx(bound, abs=0.02)
+    assert bound == pytest.approx(np.linalg.norm(j @ omega0) / (math.sqrt(2.0) * 5.0), rel=1e-9)
 
 
 def test_torque_is_ramped_and_stays_in_the_box():
@@ -172,7 +228,9 @@ def test_reduced_flexible_detumbling_with_delay_noise_and_a_stiffer_panel():
     # (|J omega_0| - ||J||_2 sqrt(3) 0.01 deg/s) / (sqrt(3) 50 N m), the model's J being Eq. 20's to 1e-6
     h0 = np.linalg.norm(J_STACK @ np.deg2rad([0.5, 0.5, 0.5]))
     residual = 134251.0 * math.sqrt(3.0) * math.radians(0.01)
-    assert s["detumble_bound_s"] == pytest.approx((h0 - residual) / (math.sqrt(3.0) * 50.0), rel=1e-4)
+    assert s["detumble_bound"]["bound_box_s"] == pytest.approx((h0 - residual) / (math.sqrt(3.0) * 50.0), rel=1e-4)
+    # the invariant bound (the x-z face at about sqrt(2) T) is the larger one here
+    assert s["detumble_bound_s"] == s["detumble_bound"]["bound_invariant_s"] > s["detumble_bound"]["bound_box_s"]
     assert s["settle_time_s"] >= s["detumble_bound_s"]
     assert s["settle_to_bound_ratio"] == pytest.approx(s["settle_time_s"] / s["detumble_bound_s"])
     tip = max(float(np.linalg.norm(v[-1])) for v in result.series.tip_deflections.values())
