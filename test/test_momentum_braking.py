@@ -18,6 +18,7 @@ from ffr.gnc.guidance import Reference
 from ffr.gnc.laws.momentum_braking import (
     PANEL_PRESETS,
     MomentumBrakingController,
+    RingPeriodEstimator,
     panel_damping_bandwidth,
     panel_mode_damping,
 )
@@ -170,6 +171,48 @@ def test_invariant_bound_counts_only_the_torque_that_can_brake_the_face():
         t += dt
     assert t == pytest.approx(bound, abs=0.02)
     assert bound == pytest.approx(np.linalg.norm(j @ omega0) / (math.sqrt(2.0) * 5.0), rel=1e-9)
+
+
+def test_ring_period_is_measured_on_the_hub_rate_and_noise_makes_none():
+    """RingPeriodEstimator on a synthetic hub-rate residual: a panel ringing 20 % softer than
+    designed (period 1.25 x 14.95 s), decaying at 5 % damping from 3e-4 rad/s, with the sensor
+    noise model's white rate noise (1.75e-5 rad/s per 10 ms sample) and a rate offset of 1e-5 rad/s,
+    is measured to 2 % (zero crossings of a low-passed signal: the filter's lag is the same at every
+    crossing); the noise and offset alone, for 200 s, give no estimate (the hysteresis)."""
+    design = 1.0 / 0.0669
+    period = 1.25 * design
+    rng = np.random.default_rng(5)
+    t = np.arange(1, 15001) * 0.01
+    w = 2.0 * math.pi / period
+    ring = 3e-4 * np.exp(-0.05 * w * t) * np.sin(w * t)
+    for signal, expect in ((ring, period), (np.zeros_like(t), None)):
+        est = RingPeriodEstimator(design, 0.01, (0, 2))
+        value = None
+        for k in range(len(t)):
+            noisy = signal[k] + 1e-5 + rng.normal(0.0, 1.75e-5, 3)
+            value = est.update(np.array([noisy[0], 0.0, noisy[2]]))
+        if expect is None:
+            assert value is None
+        else:
+            assert value == pytest.approx(expect, rel=0.02)
+
+
+def test_panel_lag_is_the_quasi_static_share_of_the_hub_rate():
+    """The design's panel lag: kappa / omega_z^2 with kappa = 1 - (f_z / f_p)^2 (0.166 on the stack):
+    a 50 N m ramp over one panel period shifts the x rate by 2.9e-5 rad/s (kappa dM/dt / (J_x omega_z^2)),
+    only on the braking axes (x, z), and scales with the measured period squared."""
+    scenario = build_scenario(load_parameter_file(SCENARIO))
+    law = scenario.control.controller
+    fp, fz = 0.0669, 0.0611
+    kappa = 1.0 - (fz / fp) ** 2
+    assert kappa == pytest.approx(0.166, abs=1e-3)
+    assert law.panel_lag_s2 == pytest.approx(kappa / (2.0 * math.pi * fz) ** 2)
+    law.brake_rate_B = np.full(3, 50.0 * fp)
+    lag = law.panel_lag()
+    assert lag[0] == pytest.approx(2.9e-5, rel=0.01)
+    assert lag[1] == 0.0 and lag[2] == pytest.approx(lag[0] * J_STACK[0, 0] / J_STACK[2, 2])
+    law.shaping_time_s = 1.25 / fp
+    assert law.panel_lag()[0] == pytest.approx(1.25**2 * lag[0])
 
 
 def test_torque_is_ramped_and_stays_in_the_box():

@@ -15,7 +15,14 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    constant rate a_i to zero exactly when H_i does (a ramp of T_r: a ramp that lasts one period of
    a mode leaves that mode no residual vibration, its spectrum's first zero being at 1/T_r), and
    the linear branch near rest is the rate loop M = -K_r omega, K_r = J omega_r. The braking
-   command falls at most a_i per second and rises at most ``rise_factor`` a_i.
+   command falls at most a_i per second, rises at most ``rise_factor`` a_i and reverses at
+   2 a_i (-T to +T in one T_r, again a one-period ramp). Where the gyroscopic turn carries H_i
+   through zero (H crossing an axis in the body), the braking axes take the sign of H_i predicted
+   T_r / 2 ahead by that turn, so the reversal ramp is centred on the crossing.
+   T_r starts at the design period 1 / f_p and becomes the period at which the panel is measured
+   to ring on the hub (``RingPeriodEstimator``, the residual of part 3), so the last ramp leaves
+   the panel still even when its frequency is off the design (sinc(0.8) = 23 % of the braking's
+   deflection is left by a design-period ramp on a panel 20 % softer).
 2. **Momentum steering through the axis of least inertia** (s; y on the stack). With the two
    other axes (a, b) at their limits, each one's time to go |H_i| / T_i falls at 1 s/s, and the
    axis that finishes first leaves the other to brake alone. A small H_s makes H precess about s
@@ -24,7 +31,12 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    H_s that turns psi onto a diagonal of the (a, b) face, where both axes need the same time
    (``steering_momentum``). Axis s brakes H_s - H_s* with the law of part 1. The bound
    |H| / ||T||_2 (``ffr.loop.momentum_bound``) needs H on a diagonal of the box; the face
-   diagonal gives |H_ab| / sqrt(T_a^2 + T_b^2).
+   diagonal gives |H_ab| / sqrt(T_a^2 + T_b^2), and that is the bound there: the torque about s
+   cannot change the invariant Q = H^T (I / J_s - J^-1) H, the (a, b) momentum, so no law does
+   better (``invariant_time_bound``). The steering therefore only has to get H onto the diagonal
+   quickly: the initial H_s (1667 N m s on the stack) turns psi by about 60 deg whatever the
+   torque, so the law lets it carry H on to the next diagonal at up to ``steer_rate_limit``
+   (0.06 rad/s) rather than holding it back.
 3. **Panel damping through the hub rate.** The linear branch's omega_r is the gain of direct rate
    feedback that damps the first panel mode most: for a hub with one flexible mode, pole omega_p
    (the panel on the free vehicle) and zero omega_z (the panel clamped at its root), the loop
@@ -32,8 +44,10 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    (omega_p - omega_z) / (2 omega_z), at g = omega_p sqrt(omega_p / omega_z)
    (``panel_damping_bandwidth``). While braking saturates that loop, the same gain acts on the
    hub rate that a rigid-body model of the vehicle (driven by the applied torque, pulled to the
-   measurement at ``observer_bandwidth``, below the panel) does not explain (``panel_rate``); the
-   braking leaves room for it (twice its envelope, at most ``damping_reserve`` of the limit).
+   measurement at ``observer_bandwidth``, below the panel) does not explain (``panel_rate``; the
+   model includes the panel's quasi-static lag under a braking ramp, ``panel_lag``, so that a
+   ramp is not taken for ringing); the braking leaves room for it (a quarter of its envelope, at most
+   ``damping_reserve`` of the limit).
 
 Parts 1 and 3 act per body axis; part 2 assumes principal body axes (the stack's Eq. 20 tensor is
 diagonal) and is skipped when the steering sensitivity vanishes.
@@ -93,6 +107,54 @@ def _signed_ramp_law(value: np.ndarray, limit: np.ndarray, slew: np.ndarray, ban
     return -np.sign(value) * demand
 
 
+class RingPeriodEstimator:
+    """The period at which the panel rings on the hub, measured from the hub-rate residual (s).
+
+    The residual of the rigid-body observer (``MomentumBrakingController.panel_rate``) on each
+    braking axis is low-passed at 1.5 rad/s (above the panel; it takes out the sensor noise) and
+    its upward zero crossings are timed, a crossing counting only after the signal has been below
+    -arm_level (hysteresis: noise and bias make no crossings). A period is kept when it lies
+    within [0.6, 1.6] times the design period; the estimate is the median of the last five kept
+    periods of both axes, once three are kept (None before). It is what the panel does in the
+    closed loop (the damping pulls it from the free towards the clamped frequency), so the
+    shaping ramps match the ringing the braking has to leave still, whatever the panel's
+    stiffness (a one-period ramp leaves sinc(f T_r) of the step's vibration: 23 % with the panel
+    20 % softer than the design and T_r the design period, 0 with T_r its period).
+    """
+
+    def __init__(self, design_period_s: float, control_dt: float, axes: tuple[int, ...],
+                 lowpass_rad_s: float = 1.5, arm_level_rad_s: float = 6e-5) -> None:
+        self.design_period_s = float(design_period_s)
+        self.control_dt = float(control_dt)
+        self.axes = tuple(axes)
+        self.gain = min(1.0, self.control_dt * float(lowpass_rad_s))
+        self.arm_level = float(arm_level_rad_s)
+        self.t = 0.0
+        self.filtered = np.zeros(len(self.axes))
+        self.armed = np.zeros(len(self.axes), dtype=bool)
+        self.last_crossing = np.full(len(self.axes), np.nan)
+        self.periods: list[float] = []
+
+    def update(self, residual: np.ndarray) -> float | None:
+        """Feed one tick of the residual (rad/s, body axes); the estimate in s, or None."""
+        self.t += self.control_dt
+        value = np.asarray(residual, dtype=float)[list(self.axes)]
+        self.filtered += self.gain * (value - self.filtered)
+        self.armed |= self.filtered < -self.arm_level
+        crossing = self.armed & (self.filtered > 0.0)
+        for k in np.flatnonzero(crossing):
+            if math.isfinite(self.last_crossing[k]):
+                period = self.t - self.last_crossing[k]
+                if 0.6 * self.design_period_s <= period <= 1.6 * self.design_period_s:
+                    self.periods.append(period)
+                    del self.periods[:-5]
+            self.last_crossing[k] = self.t
+            self.armed[k] = False
+        if len(self.periods) < 3:
+            return None
+        return float(np.median(self.periods))
+
+
 class MomentumBrakingController:
     """Shaped, momentum-steered braking with a panel-damping rate loop (module docstring).
 
@@ -112,15 +174,28 @@ class MomentumBrakingController:
         rise_factor: the braking torque rises at most this many times a_i (>= 1).
         corner_target: while steering, brake towards the corner of the target diagonal rather than
             with the present sign of H (default False: measured slower on the stack).
+        prediction_horizon: the braking axes take the sign of H predicted this many shaping times
+            ahead by the gyroscopic term alone (default 0.5: a reversal ramp is centred on the
+            crossing; 0 brakes with the present sign).
+        reversal_factor: a braking torque that changes sign slews at this many times a_i (default 2:
+            -T to +T in one shaping time, the same one-period ramp that leaves the panel still).
+        reserve_factor: the braking leaves this many times the damping envelope to the damping
+            (default 0.25, at most damping_reserve of the limit).
+        adapt_shaping: measure the panel's ringing period on the hub rate (``RingPeriodEstimator``)
+            and shape with it once three periods are measured (default True).
+        panel_lag_s2: kappa / omega_c^2 (s^2), the panel's quasi-static share of the hub rate
+            (``panel_lag``): a braking torque changing at dM/dt moves the hub rate of a braking axis
+            by panel_lag dM/dt / J_i beside the rigid body's (0: a rigid vehicle).
     """
 
     mode = "rate"
 
     def __init__(self, model_inertia: np.ndarray, torque_limit: float | np.ndarray, shaping_time_s: float,
-                 rate_bandwidth: float, control_dt: float, steering: bool = True, steer_time_s: float = 20.0,
-                 steer_rate_limit: float = 0.02, shape_steering_axis: bool = True, damping_reserve: float = 0.3,
+                 rate_bandwidth: float, control_dt: float, steering: bool = True, steer_time_s: float = 5.0,
+                 steer_rate_limit: float = 0.06, shape_steering_axis: bool = True, damping_reserve: float = 0.3,
                  observer_bandwidth: float | None = None, rise_factor: float = 4.0,
-                 corner_target: bool = False) -> None:
+                 corner_target: bool = False, prediction_horizon: float = 0.5, reversal_factor: float = 2.0,
+                 reserve_factor: float = 0.25, adapt_shaping: bool = True, panel_lag_s2: float = 0.0) -> None:
         self.model_inertia = model_inertia_matrix(model_inertia)
         self.inverse_inertia = np.linalg.inv(self.model_inertia)
         self.torque_limit = gain_vector(torque_limit, "torque_limit")
@@ -148,6 +223,19 @@ class MomentumBrakingController:
         self.shape_steering_axis = bool(shape_steering_axis)
         self.steer_time_s = float(steer_time_s)
         self.steer_rate_limit = float(steer_rate_limit)
+        for name, value in (("prediction_horizon", prediction_horizon), ("reserve_factor", reserve_factor)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ControlLawError(f"{name} must be a finite number >= 0; got {value!r}")
+        if not (math.isfinite(reversal_factor) and reversal_factor >= 1.0):
+            raise ControlLawError(f"reversal_factor must be a finite number >= 1; got {reversal_factor!r}")
+        self.prediction_horizon = float(prediction_horizon)
+        self.reversal_factor = float(reversal_factor)
+        self.reserve_factor = float(reserve_factor)
+        self.design_shaping_time_s = float(shaping_time_s)
+        self.adapt_shaping = bool(adapt_shaping)
+        if not (math.isfinite(panel_lag_s2) and panel_lag_s2 >= 0.0):
+            raise ControlLawError(f"panel_lag_s2 must be a finite number >= 0 (s^2); got {panel_lag_s2!r}")
+        self.panel_lag_s2 = float(panel_lag_s2)
         diag = np.diag(self.model_inertia)
         self.steer_axis = int(np.argmin(diag))
         self.brake_axes = tuple(int(i) for i in np.argsort(diag)[1:])
@@ -162,6 +250,10 @@ class MomentumBrakingController:
         self.steer_momentum = 0.0
         self.target_angle: float | None = None
         self.steer_fade = 0.0
+        self.shaping_time_s = self.design_shaping_time_s
+        self.slew = self.torque_limit / self.shaping_time_s
+        self.ring = RingPeriodEstimator(self.design_shaping_time_s, self.control_dt, self.brake_axes)
+        self.brake_rate_B = np.zeros(3)
 
     def record_applied(self, torque_applied_B: np.ndarray) -> None:
         """The torque the plant holds over the next period: the start of the next slew step."""
@@ -239,6 +331,8 @@ class MomentumBrakingController:
         A rigid-body model of the vehicle, driven by the applied torque and pulled towards the
         measured rate at ``observer_bandwidth`` (well below the panel mode), follows the slow
         braking; the measured rate minus its prediction is the oscillation the panels put on the hub.
+        The prediction includes the panel's quasi-static lag on the braking axes (``panel_lag``),
+        so that a braking ramp is not taken for a ringing panel.
         """
         omega = state.omega_BN_B
         if self.omega_model is None:
@@ -246,23 +340,49 @@ class MomentumBrakingController:
         j = self.model_inertia
         w = self.omega_model
         predicted = w + self.control_dt * (self.inverse_inertia @ (self.torque_previous_B - cross3(w, j @ w)))
-        residual = omega - predicted
+        residual = omega - (predicted + self.panel_lag())
         self.omega_model = predicted + self.control_dt * self.observer_bandwidth * residual
         return residual
+
+    def panel_lag(self) -> np.ndarray:
+        """The hub rate (rad/s) that the panel's quasi-static deflection adds while the braking ramps.
+
+        For a hub of inertia J carrying one panel mode (modal coupling L, clamped frequency omega_c,
+        kappa = L^2 / J = 1 - omega_c^2 / omega_p^2), a slowly varying torque holds the mode at
+        q = -L omega_dot / omega_c^2, so the hub carries J omega = H + kappa (dM/dt) / omega_c^2:
+        a ramp of the braking torque shifts the hub rate by panel_lag_s2 (dM/dt) / J_i, here
+        scaled to the measured ringing period (omega_c^2 goes as its inverse square). On the stack
+        (kappa = 0.166, omega_c = 0.384 rad/s) a 50 N m ramp over one period shifts the x rate by
+        2.9e-5 rad/s, which the damping would otherwise answer with 1.7 N m against the ramp.
+        """
+        scale = (self.shaping_time_s / self.design_shaping_time_s) ** 2
+        lag = np.zeros(3)
+        axes = list(self.brake_axes)
+        lag[axes] = self.panel_lag_s2 * scale * self.brake_rate_B[axes] / np.diag(self.model_inertia)[axes]
+        return lag
 
     def compute(self, state: HubState, ref: Reference, t: float) -> np.ndarray:
         """Commanded body torque, N m: the slew-limited braking demand plus the panel damping, within T."""
         h = self.momentum(state, ref)
         self.steer_momentum = self.steering_momentum(h)
-        error = h.copy()
-        error[self.steer_axis] -= self.steer_momentum
-        damping = -self.damping_gain * self.panel_rate(state)
-        # the braking leaves room for the damping torque: twice its envelope (peak hold decaying over
-        # one shaping time), at most damping_reserve of the limit, so a ringing panel is damped at
-        # once and a quiet one costs the braking nothing
+        # the braking axes brake the momentum they will have half a ramp from now (the gyroscopic
+        # turn alone): where H crosses an axis the reversal ramp is then centred on the crossing
+        error = h + self.prediction_horizon * self.shaping_time_s * (-cross3(self.inverse_inertia @ h, h))
+        error[self.steer_axis] = h[self.steer_axis] - self.steer_momentum
+        residual = self.panel_rate(state)
+        damping = -self.damping_gain * residual
+        if self.adapt_shaping:
+            period = self.ring.update(residual)
+            if period is not None:
+                self.shaping_time_s = period
+                self.slew = self.torque_limit / period
+        # the braking leaves room for the damping torque: reserve_factor times its envelope (peak
+        # hold decaying over one shaping time), at most damping_reserve of the limit, so a ringing
+        # panel is damped at once and a quiet one costs the braking nothing
         decay = math.exp(-self.control_dt / self.shaping_time_s)
         self.damping_envelope = np.maximum(np.abs(damping), self.damping_envelope * decay)
-        brake_limit = self.torque_limit - np.minimum(self.damping_reserve * self.torque_limit, 2.0 * self.damping_envelope)
+        brake_limit = self.torque_limit - np.minimum(self.damping_reserve * self.torque_limit,
+                                                     self.reserve_factor * self.damping_envelope)
         demand = _signed_ramp_law(error, brake_limit, self.slew, self.rate_bandwidth)
         if self.corner_target and self.target_angle is not None and self.steer_fade > 0.0:
             # while steering, brake towards the corner of the target diagonal: the precession
@@ -281,12 +401,14 @@ class MomentumBrakingController:
         rise = fall * self.rise_factor
         rising = np.abs(demand) > np.abs(prev)
         same_sign = np.sign(demand) * np.sign(prev) >= 0.0
-        up = np.where(rising & same_sign, rise, fall)
+        # a reversal (-T to +T) slews at reversal_factor a: with 2, a one-period ramp as well
+        up = np.where(same_sign, np.where(rising, rise, fall), fall * self.reversal_factor)
         if not self.shape_steering_axis:
             # the steering axis is the panel's long axis on the stack: its torque twists the panel
             # (torsion at 25.6 Hz) and does not bend it directly
             up[self.steer_axis] = np.inf
         brake = prev + np.clip(demand - prev, -up, up)
+        self.brake_rate_B = (brake - prev) / self.control_dt
         self.brake_previous_B = brake
         return np.clip(brake + damping, -self.torque_limit, self.torque_limit)
 
@@ -334,7 +456,9 @@ def design_momentum_braking(inertia: np.ndarray, preset: str, torque_limit: np.n
             "allowed: finite limits (the braking law commands the limit and ramps at limit / panel period)")
     bandwidth = panel_damping_bandwidth(panel_hz, clamped_hz) if rate_bandwidth is None else float(rate_bandwidth)
     shaping = 1.0 / panel_hz
-    law = MomentumBrakingController(inertia, limits, shaping, bandwidth, control_dt, steering=steering)
+    # the panel's quasi-static share of the hub rate: kappa = 1 - (omega_z / omega_p)^2 over omega_z^2
+    lag = (1.0 - (clamped_hz / panel_hz) ** 2) / (2.0 * math.pi * clamped_hz) ** 2
+    law = MomentumBrakingController(inertia, limits, shaping, bandwidth, control_dt, steering=steering, panel_lag_s2=lag)
     j = model_inertia_matrix(inertia)
     record = {
         "rate_kr": (np.diag(j) * bandwidth).tolist(),
