@@ -5,7 +5,8 @@ law designed for the nominal 0.0669 Hz panel) as it is and with
 
 * the panel 20 % softer and 20 % stiffer in frequency (Young's modulus x 0.64 and x 1.44, the
   frequency goes as its square root), the law left at the nominal design;
-* 50 ms of sensor delay (5 ticks) with the sensor noise model below, and that with the softer panel.
+* 50 ms of sensor delay (5 ticks) with the sensor noise model below, and that with the softer and
+  with the stiffer panel.
 
 The sensor noise model: white rate noise 0.001 deg/s, angle noise 0.002 deg and angular
 acceleration noise 0.001 deg/s^2 (1 sigma per 10 ms sample) and a constant rate bias of
@@ -47,6 +48,7 @@ CASES = {
     "panel_plus_20pct": {"young_modulus": E_NOMINAL * 1.44},
     "delay_50ms_noise": dict(SENSORS),
     "delay_50ms_noise_panel_minus_20pct": {**SENSORS, "young_modulus": E_NOMINAL * 0.64},
+    "delay_50ms_noise_panel_plus_20pct": {**SENSORS, "young_modulus": E_NOMINAL * 1.44},
 }
 
 
@@ -57,13 +59,19 @@ def run_case(args: tuple[str, dict, float]) -> dict:
     plant = plant.get("ros__parameters", plant)   # load_parameter_file gives the bare sections
     plant.update(plant_overrides, duration_s=duration)
     start = time.perf_counter()
-    result = execute(build_scenario(params))
+    scenario = build_scenario(params)
+    result = execute(scenario)
     s = result.summary
     return json_ready({
         "case": name, "overrides": plant_overrides, "settled": s["settled"], "settle_time_s": s["settle_time_s"],
         "detumble_bound_s": s["detumble_bound_s"], "settle_to_bound_ratio": s["settle_to_bound_ratio"],
         "panel_tip_check": panel_tip_check(result.series, s), "peak_tip_deflection_m": s["peak_tip_deflection_m"],
         "peak_torque_nm": s["peak_torque_nm"], "note": s["note"], "wall_time_s": time.perf_counter() - start,
+        "criteria": {k: {"met": v.get("met"), "settle_time_s": v.get("settle_time_s")}
+                     for k, v in s["criteria"].items() if isinstance(v, dict)},
+        "detumble_bound": s.get("detumble_bound"),
+        # the shaping period the law ended with (measured on the hub rate; design 1 / 0.0669 Hz)
+        "shaping_time_s": getattr(scenario.control.controller, "shaping_time_s", None),
     })
 
 
@@ -89,7 +97,7 @@ def main() -> int:
         tip = r["panel_tip_check"]
         print(f"{r['case']:>36}: settled {r['settled']} at {r['settle_time_s']} s, bound {r['detumble_bound_s']:.1f} s, "
               f"ratio {r['settle_to_bound_ratio']}, tip max {tip['max_tip_m'] * 1e3:.1f} mm in hold, "
-              f"final {tip['final_tip_m'] * 1e3:.1f} mm")
+              f"final {tip['final_tip_m'] * 1e3:.1f} mm, shaping period {r['shaping_time_s']}")
     return 0
 
 

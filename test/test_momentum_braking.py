@@ -255,10 +255,9 @@ def test_reduced_flexible_detumbling_with_delay_noise_and_a_stiffer_panel():
     """A reduced case on the flexible stack: 0.5 deg/s about all axes, 50 ms sensor delay, rate /
     angle / acceleration noise, and a panel 20 % above the design frequency (Young's modulus x 1.44),
     the law designed for the nominal panel. It settles (rates within 0.01 deg/s held 20 s, a shortened
-    hold for the test), no sooner than the bound of its summary, the panel tip ends below 10 mm
-    (measured 5.8 mm), and the summary carries the bound and the ratio. The panel 20 % softer is
-    the law's weak side (12.7 mm at the end of this reduced run, 6.6 mm after the full run's longer
-    hold): bench/bench_detumble.py, docs/scenarios.md."""
+    hold for the test), no sooner than the bound of its summary, the panel tip ends below 10 mm,
+    and the summary carries the bound and the ratio. The full runs (3.5 deg/s, the panel +/-20 %
+    with and without delay and noise) are bench/bench_detumble.py, docs/scenarios.md."""
     params = copy.deepcopy(load_parameter_file(SCENARIO))
     plant = params["ffr_plant_node"]
     plant = plant.get("ros__parameters", plant)

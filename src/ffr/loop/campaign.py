@@ -472,7 +472,8 @@ def write_markdown(results: Sequence[CampaignRun], path: Path, meta: dict[str, A
                 value = next((b for b in found if isinstance(b, float)), None)
                 infeasible = any(bound_infeasible(r.summary) for r in group if r.rates == k and r.limit_nm == lim)
                 bounds.append("-" if value is None else f"{value:.1f} s" + (" (> run - hold)" if infeasible else ""))
-        lines.append("| Lower bound \\|H0\\| / \\|T\\|_2 | " + " | ".join(bounds) + " |")
+        # the larger of |H0| / ||T||_2 and the bound from the gyroscopic invariants (momentum_bound)
+        lines.append("| Lower bound (max of \\|H0\\| / \\|T\\|_2 and the invariant bound) | " + " | ".join(bounds) + " |")
     lines += ["", "## Runs", "",
               "| run | result | settle (s) | final rate err (deg/s) | final angle err (deg) | peak rate (deg/s) | "
               "peak torque (N m) | saturated | peak tip (m) | wall (s) | note |",
