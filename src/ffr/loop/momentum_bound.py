@@ -50,7 +50,8 @@ body rate within the tolerance (the corners of that box, omega^T J A J omega).
 
 (3) is exact for a rigid vehicle (``--plant rigid``). On the flexible plant the panels also
 exchange energy and momentum with the hub; this is neglected (on the stack the panel holds at
-most about 0.1 J of elastic energy against 250-1800 J of rotation), so there (3) is the bound of
+most about 0.35 J of elastic energy, the ring of the initial rotation, against 100-550 J of
+rotation at the start of the Table 2 cells), so there (3) is the bound of
 the rigid vehicle with the same inertia, which the runs are checked against (the bench and the
 tests: no run settles faster).
 
