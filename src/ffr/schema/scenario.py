@@ -319,7 +319,8 @@ CONTROLLER_SECTION = Section(CONTROLLER_NODE, (
         default_note="the gain preset's; required with gain_preset model, strategy rate_then_full_state and "
                      "mode_switch with_return"),
     Key("panel_frequency_hz", "float", "momentum_braking: first panel bending frequency of the vehicle (free "
-        "hub; `ffr-sim modes`): one period is the torque ramp", "Hz", low=0.0, high=100.0, low_open=True,
+        "hub; `ffr-sim modes`): one period is the torque ramp until the law has measured the panel's "
+        "ring period on the hub rate", "Hz", low=0.0, high=100.0, low_open=True,
         default_note="the stack's 0.0669 Hz with gain_preset stack; required otherwise",
         why="above 100 Hz the 100 Hz control cannot shape the torque for it"),
     Key("panel_clamped_frequency_hz", "float", "momentum_braking: the same panel's frequency with its root "
