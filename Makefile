@@ -33,7 +33,7 @@ run: venv
 RUN_COMMAND ?= $(VENV)/bin/ffr-sim validate --plots out/validation --json out/validation/validation.json
 
 test: venv browser
-	$(PY) -m pytest -q test; rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 1; fi; exit $$rc
+	$(PY) -m pytest -q --durations=25 test; rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 1; fi; exit $$rc
 
 # The HTML report test opens report.html in Debian's headless chromium, driven by the pinned
 # playwright (never a downloaded browser): installed with apt when missing and this is root (CI);
