@@ -314,6 +314,14 @@ def _fill(path: Path, size: int) -> None:
             raise
 
 
+def _run_filling_the_disk(params: Path, out: Path, disk: Path, *args: str) -> tuple[int, str]:
+    """Run `params` into `out`, fill `disk` to within 64 kB once the loop is closed; (exit code, output)."""
+    with RunningScenario(params, out, '--no-plots', *args) as run:
+        run.wait_for_log('plant', 'tick 0 commanded')
+        _fill(disk / 'filler', shutil.disk_usage(disk).free - 64 * 1024)
+        return run.wait(timeout=120)
+
+
 def _unmount(folder: Path) -> None:
     subprocess.run(['umount', '-l', str(folder)], capture_output=True)
 
@@ -326,11 +334,7 @@ def disk_full_run_case(tmp_path_factory):
     try:
         params = write_scenario(tmp / 'long.yaml', domain_id_for('disk-full'), plant={'duration_s': 60.0})
         out = tmp / 'run'
-        with RunningScenario(params, out, '--no-plots', '--bag', str(disk / 'bag')) as run:
-            run.wait_for_log('plant', 'tick 0 commanded')
-            free = shutil.disk_usage(disk).free
-            _fill(disk / 'filler', free - 64 * 1024)
-            code, output = run.wait(timeout=120)
+        code, output = _run_filling_the_disk(params, out, disk, '--bag', str(disk / 'bag'))
         bag_copy = tmp / 'bag'
         shutil.copytree(disk / 'bag', bag_copy)
         plant_log = (out / 'logs' / 'plant.log').read_text()
@@ -364,11 +368,7 @@ def output_disk_full_run_case(tmp_path_factory):
     try:
         params = write_scenario(tmp / 'long.yaml', domain_id_for('output-disk-full'), plant={'duration_s': 60.0})
         out = disk / 'run'  # the output folder (logs, reports, summary) and the bag on the full disk
-        with RunningScenario(params, out, '--no-plots') as run:
-            run.wait_for_log('plant', 'tick 0 commanded')
-            free = shutil.disk_usage(disk).free
-            _fill(disk / 'filler', free - 64 * 1024)
-            code, output = run.wait(timeout=120)
+        code, output = _run_filling_the_disk(params, out, disk)
         (disk / 'filler').unlink()  # room again, to copy what the run left
         left = tmp / 'left'
         shutil.copytree(out, left)

@@ -285,6 +285,7 @@ class PlantNode(Node):
                                                            incompatible_qos=self._on_torque_mismatch))
             self.torque_sub = self.torque_readers.subscription
         else:
+            self.torque_readers = None
             self.torque_sub = self.create_subscription(
                 Vector3Stamped, self.torque_topic, self._on_torque,
                 torque_reader_qos(torque_depth, self.torque_reliability), raw=True, event_callbacks=torque_events)
@@ -430,7 +431,7 @@ class PlantNode(Node):
         """From tick 0 on, the torque writers matched now are the controller; any other is foreign."""
         present = intruders.writers(self, self.torque_topic)
         self.report.torque_writers = [e.as_dict() for e in present]
-        readers = getattr(self, 'torque_readers', None)
+        readers = self.torque_readers
         if readers is not None and present and all(e.reliability == 'reliable' for e in present):
             # torque_reliability either with a reliable controller: its samples on one reader only
             readers.keep_reliable_only(self)

@@ -100,6 +100,13 @@ def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
+def _at_least(name: str, value: float, low: float, unit: str = "") -> float:
+    """`value` as a float; ControlLawError naming `name` unless it is finite and >= `low`."""
+    if not (math.isfinite(value) and value >= low):
+        raise ControlLawError(f"{name} must be a finite number >= {low:g}{unit}; got {value!r}")
+    return float(value)
+
+
 def _signed_ramp_law(value: np.ndarray, limit: np.ndarray, slew: np.ndarray, bandwidth: float) -> np.ndarray:
     """-sign(x) min(T, sqrt(2 a |x|), omega_r |x|) per axis (x a momentum in N m s)."""
     mag = np.abs(value)
@@ -216,26 +223,17 @@ class MomentumBrakingController:
         # the rate-loop bandwidth, which sits near the panel frequency), so its residual is the panel's
         self.observer_bandwidth = float(observer_bandwidth) if observer_bandwidth else 0.25 * self.rate_bandwidth
         self.damping_gain = np.diag(self.model_inertia) * self.rate_bandwidth
-        if not (math.isfinite(rise_factor) and rise_factor >= 1.0):
-            raise ControlLawError(f"rise_factor must be a finite number >= 1; got {rise_factor!r}")
-        self.rise_factor = float(rise_factor)
+        self.rise_factor = _at_least("rise_factor", rise_factor, 1.0)
         self.corner_target = bool(corner_target)
         self.shape_steering_axis = bool(shape_steering_axis)
         self.steer_time_s = float(steer_time_s)
         self.steer_rate_limit = float(steer_rate_limit)
-        for name, value in (("prediction_horizon", prediction_horizon), ("reserve_factor", reserve_factor)):
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ControlLawError(f"{name} must be a finite number >= 0; got {value!r}")
-        if not (math.isfinite(reversal_factor) and reversal_factor >= 1.0):
-            raise ControlLawError(f"reversal_factor must be a finite number >= 1; got {reversal_factor!r}")
-        self.prediction_horizon = float(prediction_horizon)
-        self.reversal_factor = float(reversal_factor)
-        self.reserve_factor = float(reserve_factor)
+        self.prediction_horizon = _at_least("prediction_horizon", prediction_horizon, 0.0)
+        self.reversal_factor = _at_least("reversal_factor", reversal_factor, 1.0)
+        self.reserve_factor = _at_least("reserve_factor", reserve_factor, 0.0)
         self.design_shaping_time_s = float(shaping_time_s)
         self.adapt_shaping = bool(adapt_shaping)
-        if not (math.isfinite(panel_lag_s2) and panel_lag_s2 >= 0.0):
-            raise ControlLawError(f"panel_lag_s2 must be a finite number >= 0 (s^2); got {panel_lag_s2!r}")
-        self.panel_lag_s2 = float(panel_lag_s2)
+        self.panel_lag_s2 = _at_least("panel_lag_s2", panel_lag_s2, 0.0, " (s^2)")
         diag = np.diag(self.model_inertia)
         self.steer_axis = int(np.argmin(diag))
         self.brake_axes = tuple(int(i) for i in np.argsort(diag)[1:])
