@@ -64,3 +64,44 @@ def test_identical_samples_are_counted_as_often_as_the_fuller_reader_saw_them(se
     for event in events:
         event(b'flood')
     assert len(delivered) == n
+
+
+class _FailingExecutor:
+    """Raises what the EventsExecutor raises on an event of a destroyed reader (ros2/rclpy#1142)."""
+
+    def __init__(self, failures: int) -> None:
+        self.failures = failures
+        self.spins = 0
+
+    def spin_once(self, timeout_sec: float) -> None:
+        from rclpy.exceptions import InvalidHandle
+
+        self.spins += 1
+        if self.failures:
+            self.failures -= 1
+            raise InvalidHandle('cannot use Destroyable because destruction was requested')
+
+
+class _Readers:
+    def __init__(self, single: bool) -> None:
+        self.single = single
+
+
+def test_spins_survive_the_destroyed_readers_events_only_after_the_swap():
+    from rclpy.exceptions import InvalidHandle
+
+    from ffr_ros.qos import ReaderSwapGuard
+
+    # before keep_reliable_only (or without the two readers) an InvalidHandle is a fault: raised
+    for readers in (_Readers(single=False), None):
+        with pytest.raises(InvalidHandle):
+            ReaderSwapGuard(_FailingExecutor(1), readers).spin_once(timeout_sec=0.0)
+    # after it, the destroyed reader's queued events are passed over, up to the limit
+    executor = _FailingExecutor(3)
+    guard = ReaderSwapGuard(executor, _Readers(single=True), limit=3)
+    for _ in range(4):
+        guard.spin_once(timeout_sec=0.0)
+    assert (guard.tolerated, executor.spins) == (3, 4)
+    executor.failures = 1
+    with pytest.raises(InvalidHandle):
+        guard.spin_once(timeout_sec=0.0)

@@ -129,3 +129,29 @@ def test_bytes_that_are_no_message_raise_wire_format_error(data):
         wire.decode_vector3_stamped(data)
     with pytest.raises(wire.WireFormatError):
         wire.decode_plant_state(data)
+
+
+@pytest.mark.parametrize('little_endian', [True, False])
+@pytest.mark.parametrize('sec, nanosec', [(0, 0), (0, 1), (2, 30_000_000), (-1, 999_999_999), (2**31 - 1, 5)])
+def test_stamp_alone_is_the_stamp_of_the_whole_decode(sec, nanosec, little_endian):
+    """The plant's flood filter reads the stamp alone: the same ns as the full decode, either byte order."""
+    store = bench_typestore(['ffr_msgs/msg/PlantState'])
+    types = store.types
+    msg = types['geometry_msgs/msg/Vector3Stamped'](
+        header=types['std_msgs/msg/Header'](stamp=types['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec),
+                                            frame_id='base_link'),
+        vector=types['geometry_msgs/msg/Vector3'](x=1.0, y=2.0, z=3.0))
+    data = bytes(store.serialize_cdr(msg, 'geometry_msgs/msg/Vector3Stamped', little_endian=little_endian))
+    assert wire.decode_stamp_ns(data) == wire.decode_vector3_stamped(data).stamp_ns == sec * 10**9 + nanosec
+
+
+@pytest.mark.parametrize('data', [b'', b'\x00\x01', b'\x00\x01\x00\x00\x01\x00\x00\x00'])
+def test_stamp_alone_of_bytes_too_short_raises_wire_format_error(data):
+    with pytest.raises(wire.WireFormatError):
+        wire.decode_stamp_ns(data)
+
+
+def test_stamp_alone_refuses_a_stamp_that_is_not_normalised():
+    data = b'\x00\x01\x00\x00' + (5).to_bytes(4, 'little') + (10**9).to_bytes(4, 'little')
+    with pytest.raises(wire.StampError, match='nanosec = 1000000000'):
+        wire.decode_stamp_ns(data)

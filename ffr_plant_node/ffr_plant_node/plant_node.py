@@ -49,6 +49,7 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.experimental import EventsExecutor
+from rclpy.task import Future
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
@@ -73,7 +74,7 @@ from ffr_ros.node_parameters import (
     topic_spec,
 )
 from ffr_ros.node_process import SPIN_SLICE_S, StopFlag, run_node_process
-from ffr_ros.qos import ACK_TIMEOUT_S, SENTINEL_QOS, EitherReliability, loop_qos, torque_reader_qos, wait_for_acks
+from ffr_ros.qos import ACK_TIMEOUT_S, SENTINEL_QOS, EitherReliability, ReaderSwapGuard, loop_qos, torque_reader_qos, wait_for_acks
 
 if TYPE_CHECKING:
     from ffr.plant.interface import HubState
@@ -94,10 +95,15 @@ HANDSHAKE_SETTLE_S = 0.25
 #: Torque samples kept between two looks at the queue (the plant drains it after every spin, so
 #: only a flood fills it): beyond this the oldest are dropped unread and counted as `overflow`.
 COMMAND_QUEUE_LIMIT = 256
+#: Commands refused during one timed-out wait from which the timeout warning names a flood.
+FLOOD_NOTE_MIN = 1000
 #: Keep-last depth of the torque reader at least: one second of a 10 kHz flood on controller/torque.
-#: The plant drops a flood sample in its callback (a few us), but a process starved of CPU for a
-#: moment lets the reader's history fill, and keep-last then evicts the oldest sample, which may be
-#: the tick's own command (seen at 1000 with five benches on two cores).
+#: The plant drops a flood sample in its callback, but each still costs its taking: 28 us of the
+#: plant's CPU, middleware included (measured, 10 kHz; 27 us with a callback that does nothing), so
+#: a 10 kHz flood takes 0.28 of a core. A process starved of CPU for a moment lets the reader's
+#: history fill, and keep-last then evicts the oldest sample, which may be the tick's own command
+#: (seen at 1000 with five benches on two cores); a machine that cannot give the plant that share
+#: for longer evicts commands all along (each timed-out tick then says so, _note_flood).
 TORQUE_READER_MIN_DEPTH = 10000
 #: How long a foreign writer may stay without a node name before it is reported without one (s).
 NAME_WAIT_S = 1.0
@@ -272,8 +278,15 @@ class PlantNode(Node):
         self.commands: deque[tuple[bytes, float]] = deque(maxlen=COMMAND_QUEUE_LIMIT)
         # [earliest, latest] stamp (ns) a command may have to be of use now; None before tick 0
         self.window: tuple[int, int] | None = None
+        # Completed (_wake) when _on_torque queues a command and by every event that may reveal
+        # an intruder: the waits spin until it is done, so a flood is taken inside the executor,
+        # one callback per sample, instead of one pass of the wait loop (intruder check, graph
+        # count, clock) per sample, which cost 40 instead of 28 us of CPU per flood sample and on
+        # the loaded machine took samples slower than a 10 kHz flood sends them (the reader's
+        # keep-last history then evicted the tick's own command).
+        self.wake_wait = Future()
         # Raw: the command's CDR bytes are unpacked by `wire` (see there why not a message object).
-        torque_depth = max(int(ros['qos_depth']), TORQUE_READER_MIN_DEPTH)
+        self.torque_depth = torque_depth = max(int(ros['qos_depth']), TORQUE_READER_MIN_DEPTH)
         torque_events = SubscriptionEventCallbacks(matched=self._on_torque_matched,
                                                    incompatible_qos=self._on_torque_mismatch)
         if self.torque_reliability == 'either':
@@ -366,7 +379,7 @@ class PlantNode(Node):
         if self.window is None:
             return
         try:
-            stamp_ns = wire.decode_vector3_stamped(data).stamp_ns
+            stamp_ns = wire.decode_stamp_ns(data)
         except wire.StampError:
             self.report.rejected[BAD_STAMP] += 1
             return
@@ -383,12 +396,29 @@ class PlantNode(Node):
         if len(self.commands) == COMMAND_QUEUE_LIMIT:
             self.report.rejected[OVERFLOW] += 1
         self.commands.append((data, received))
+        self._wake()
+
+    def _wake(self) -> None:
+        """End the current wait's spin (spin_for_command): a command is queued or the graph changed."""
+        if not self.wake_wait.done():
+            self.wake_wait.set_result(True)
+
+    def spin_for_command(self, executor: EventsExecutor, timeout_s: float) -> None:
+        """Spin until a command is queued, an event may reveal an intruder (_wake) or `timeout_s` has passed."""
+        if self.wake_wait.done():
+            self.wake_wait = Future()
+        if self.commands:
+            executor.spin_once(timeout_sec=0.0)  # what came meanwhile, then the caller takes the queue
+            return
+        executor.spin_until_future_complete(self.wake_wait, timeout_sec=timeout_s)
 
     def _on_graph_event(self, _event: object) -> None:
         self.graph_changed = True
+        self._wake()
 
     def _on_torque_matched(self, event: Any) -> None:
         self.graph_changed = True
+        self._wake()
         allowed = self.allowed_torque_gids
         if allowed is not None and int(event.current_count) > max(len(allowed), 1):
             self._discovered()
@@ -407,6 +437,7 @@ class PlantNode(Node):
         def seen(kind: str, event: Any) -> None:
             self.writers_seen[topic_name][kind] = int(event.total_count)
             self.graph_changed = True
+            self._wake()
             if sum(self.writers_seen[topic_name].values()) > self.own_writers[topic_name] and not self.suspected_topic:
                 self.suspected_topic = topic_name
                 self._discovered()
@@ -417,9 +448,11 @@ class PlantNode(Node):
         # A reader our writer cannot serve: our own sentinels, or a foreign reader (a second
         # plant's sentinels): look at the graph.
         self.graph_changed = True
+        self._wake()
 
     def _on_torque_mismatch(self, event: object) -> None:
         self.graph_changed = True
+        self._wake()
         policy = getattr(getattr(event, 'last_policy_kind', None), 'name', '?').removeprefix('RMW_QOS_POLICY_')
         self.get_logger().warning(
             f'a writer on {self.torque_topic} does not match the plant\'s reader (torque_reliability '
@@ -595,7 +628,9 @@ class PlantNode(Node):
         if k == 0:
             # Tick 0 also waits for the peers' own matches (see wait_for_peers).
             wait_s = max(wait_s, self.startup_timeout_s)
-        deadline = time.monotonic() + wait_s
+        start = time.monotonic()
+        deadline = start + wait_s
+        refused_before = sum(self.report.rejected.values())
         self.window = (t_ns, t_ns)
         while True:
             if self.intruder_found():
@@ -615,8 +650,19 @@ class PlantNode(Node):
                 return ''
             remaining = deadline - time.monotonic()
             if remaining <= 0.0 or stop.signal_name is not None:
+                self._note_flood(k, sum(self.report.rejected.values()) - refused_before, time.monotonic() - start)
                 return TIMEOUT_FAULT
-            executor.spin_once(timeout_sec=min(remaining, SPIN_SLICE_S))
+            self.spin_for_command(executor, min(remaining, SPIN_SLICE_S))
+
+    def _note_flood(self, k: int, refused: int, waited_s: float) -> None:
+        """Say so when tick k timed out while a flood was refused: the likely cause, not the controller."""
+        if refused < FLOOD_NOTE_MIN or waited_s <= 0.0:
+            return
+        self.get_logger().warning(
+            f'tick {k}: {refused} commands of no use refused while waiting {waited_s:.1f} s '
+            f'({refused / waited_s:.0f} per s): a flood faster than this machine lets the plant take it fills '
+            f'the torque reader\'s history ({self.torque_depth} deep) and evicts the oldest sample, which may be '
+            f'the tick\'s own command', throttle_duration_sec=1.0)
 
     def apply_fault(self, k: int, reason: str) -> bool:
         """Count a fault of tick k and apply the policy; return False when the run must stop."""
@@ -730,7 +776,7 @@ class PlantNode(Node):
                 # timeout: a command that arrived meanwhile is taken before the next tick is
                 # judged, instead of waiting in the executor and counting as a deadline miss.
                 self.window = (now_ns - self.max_command_age_ns, now_ns)
-                executor.spin_once(timeout_sec=max(remaining, 0.0))
+                self.spin_for_command(executor, max(remaining, 0.0))
                 if self.commands and self.intruder_found():
                     self.report.outcome = f'{INTRUDER_OUTCOME} ({self.intruder_stop}; at step {j})'
                     return
@@ -887,6 +933,7 @@ class PlantNode(Node):
 def run_plant(node: PlantNode, executor: EventsExecutor, stop: StopFlag) -> int:
     """Wait for the peers, run the scenario in the node's timing mode, report; the exit code."""
     wall_start = time.monotonic()
+    executor = ReaderSwapGuard(executor, node.torque_readers)
     if not node.wait_for_peers(executor, stop):
         if node.intruder_stop:
             node.report.outcome = f'{INTRUDER_OUTCOME} ({node.intruder_stop}; before tick 0)'

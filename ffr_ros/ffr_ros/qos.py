@@ -110,6 +110,11 @@ class EitherReliability:
         self.subscription = self.reliable
         self._balance.clear()
 
+    @property
+    def single(self) -> bool:
+        """True once `keep_reliable_only` has destroyed the best-effort reader."""
+        return self._single
+
     def _on_sample(self, data: bytes, step: int) -> None:
         """One copy from the reliable reader (`step` +1) or the best-effort one (-1)."""
         if self._single:
@@ -125,6 +130,40 @@ class EitherReliability:
                 self._balance.popitem(last=False)
         if not second_copy:
             self._callback(data)
+
+
+class ReaderSwapGuard:
+    """An executor's spins, surviving the queued events of the reader `keep_reliable_only` destroyed.
+
+    The EventsExecutor keeps an event (a match, a QoS event) that a reader's middleware raised
+    just before the reader was destroyed, and fails on it later with InvalidHandle (ros2/rclpy#1142;
+    seen once in nine flooded runs on the loaded machine: a plant traceback mid-run). Such an
+    event is of no use any more, so the spin goes on; only then, and at most `limit` times (the
+    reader had a few event handlers, each with a few events at most): any other InvalidHandle is
+    a fault of the node and raised.
+    """
+
+    def __init__(self, executor, readers: EitherReliability | None, limit: int = 16) -> None:
+        self.executor = executor
+        self.readers = readers
+        self.limit = limit
+        self.tolerated = 0
+
+    def spin_once(self, timeout_sec: float) -> None:
+        self._guarded(self.executor.spin_once, timeout_sec=timeout_sec)
+
+    def spin_until_future_complete(self, future, timeout_sec: float) -> None:
+        self._guarded(self.executor.spin_until_future_complete, future, timeout_sec=timeout_sec)
+
+    def _guarded(self, spin, *args, **kwargs) -> None:
+        from rclpy.exceptions import InvalidHandle
+
+        try:
+            spin(*args, **kwargs)
+        except InvalidHandle:
+            if self.readers is None or not self.readers.single or self.tolerated >= self.limit:
+                raise
+            self.tolerated += 1
 
 
 def is_torque_topic(topic: str) -> bool:

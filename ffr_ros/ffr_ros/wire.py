@@ -285,6 +285,26 @@ def _is_plain_cdr(data: bytes) -> bool:
     return len(data) >= _ENCAPSULATION_BYTES and bytes(data[:2]) in _PLAIN_CDR_IDS
 
 
+_STAMP_STRUCTS = {order: struct.Struct(f'{order}iI') for order in _PLAIN_CDR_IDS.values()}
+
+
+def decode_stamp_ns(data: bytes) -> int:
+    """The header stamp (ns) of any stamped message's CDR bytes, without decoding the rest.
+
+    For a reader that drops most of what it receives by stamp (the plant's torque reader under a
+    flood): two integers instead of the whole message. Raises StampError for a stamp that is not
+    normalised and WireFormatError for bytes too short to hold one; whatever passes still gets
+    its full decode (`decode_vector3_stamped`) before use.
+    """
+    if not _is_plain_cdr(data):
+        return decode_vector3_stamped(data).stamp_ns
+    try:
+        sec, nanosec = _STAMP_STRUCTS[_PLAIN_CDR_IDS[bytes(data[:2])]].unpack_from(data, _ENCAPSULATION_BYTES)
+    except struct.error as error:
+        raise WireFormatError(f'message ends before its fields ({len(data)} bytes)') from error
+    return _checked_stamp_ns(sec, nanosec)
+
+
 def decode_vector3_stamped(data: bytes) -> StampedVector:
     """geometry_msgs/Vector3Stamped of its CDR bytes."""
     if not _is_plain_cdr(data):
