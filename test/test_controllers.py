@@ -527,3 +527,28 @@ def test_attitude_error_forms_agree_with_the_schema():
     assert set(ATTITUDE_ERRORS) == set(CONTROLLER_SECTION["attitude_error"].choices)
     with pytest.raises(ControlLawError, match="attitude_error"):
         PDController(kp=1.0, kd=1.0, attitude_error="mrp")
+
+
+def test_status_reports_the_errors_the_law_acts_on():
+    """controller/status carries the law's own errors: body 90 deg about z from R with pseudo angles
+    of (0.1, 0, 0) and the reference turning at (1, 0, 0) rad/s in R = (0, -1, 0) in B, body rate
+    (0, -1, 0): quaternion form e = (0, 0, 2 sin 45 deg) and no rate error; the paper's form
+    e = theta - theta_R = (0.1, 0, 0) and omega - omega_R per component = (-1, -1, 0); a
+    reference without an angle gives NaN angles and the rate error alone. Hand values to HAND."""
+    from ffr.gnc.laws.pd import status_errors
+
+    state = _turned(90.0, omega=(0.0, -1.0, 0.0))
+    state = HubState(t=0.0, q_BN=state.q_BN, omega_BN_B=state.omega_BN_B, omega_dot_BN_B=np.zeros(3),
+                     theta_pseudo=np.array([0.1, 0.0, 0.0]))
+    ref = _ref(omega=(1.0, 0.0, 0.0))
+    rate, angle = status_errors(state, ref, "quaternion")
+    np.testing.assert_allclose(angle, [0.0, 0.0, 2.0 * np.sin(np.pi / 4)], rtol=0, atol=HAND)
+    np.testing.assert_allclose(rate, 0.0, rtol=0, atol=HAND)
+    rate, angle = status_errors(state, ref, "pseudo_angles")
+    np.testing.assert_allclose(angle, [0.1, 0.0, 0.0], rtol=0, atol=HAND)
+    np.testing.assert_allclose(rate, [-1.0, -1.0, 0.0], rtol=0, atol=HAND)
+    rate_only = Reference(t=0.0, omega_RN_R=ref.omega_RN_R, theta_R=np.full(3, np.nan), q_RN=ref.q_RN,
+                          omega_dot_RN_R=np.zeros(3), phase="rate")
+    rate, angle = status_errors(state, rate_only, "quaternion")
+    assert np.all(np.isnan(angle))
+    np.testing.assert_allclose(rate, 0.0, rtol=0, atol=HAND)

@@ -20,6 +20,7 @@ import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
 
+from ffr.gnc.laws.pd import status_errors
 from ffr.scenario.factory import build_controller, build_saturation, control_period, refuse_sensor_keys
 from ffr.schema.scenario import CONTROLLER_SECTION
 from ffr_msgs.msg import ControllerStatus, PlantState
@@ -141,9 +142,10 @@ class ControllerNode(Node):
         self.controller.record_applied(applied)
         frame = state_msg.frame_id
         self.torque_pub.publish(wire.vector3_stamped(applied, t_ns, frame))
+        # the errors the law acts on: the true attitude's with attitude_error quaternion
+        rate_err, angle_err = status_errors(state, ref, getattr(self.controller, 'attitude_error', 'pseudo_angles'))
         self.status_pub.publish(wire.controller_status(
-            getattr(self.controller, 'mode', ''), mask, state.omega_BN_B - ref.omega_RN_R,
-            state.theta_pseudo - ref.theta_R, command, tick, t_ns, frame))
+            getattr(self.controller, 'mode', ''), mask, rate_err, angle_err, command, tick, t_ns, frame))
         self.commands += 1
 
     def _forget_before(self, tick: int) -> None:

@@ -9,10 +9,13 @@ string mode
 # Per body axis x, y, z: true when the commanded torque was clipped to the actuator limit.
 bool[3] saturated
 
-# Body rate minus reference rate, in B components (rad/s).
+# Body rate minus reference rate, as the law takes it (rad/s, B components): omega - omega_R per
+# component (attitude_error pseudo_angles, the paper's) or omega - C_BR omega_R (quaternion).
 geometry_msgs/Vector3 rate_error
 
-# Pseudo Euler angle error, body minus reference (rad).
+# Attitude error the law acts on, body relative to reference (rad, B components): the pseudo
+# Euler angle difference theta - theta_R (pseudo_angles) or 2 vec(q_R^-1 q), the rotation
+# vector from R to B to second order (quaternion). NaN for a reference without an angle.
 geometry_msgs/Vector3 angle_error
 
 # Commanded body torque before saturation, in B components (N m).

@@ -98,7 +98,7 @@ def layout(torque_limit_nm: float = 50.0, panels: int = 2) -> dict[str, Any]:
         rates.append(_path(f"/plant/state.omega_bn_b.{axis}", f"omega_{axis} [rad/s]", COLOURS[i]))
         rates.append(_path(f"/guidance/reference.omega_rn_r.{axis}", f"reference omega_R,{axis} [rad/s]"))
     attitude = [_path("/studio_script/ffr_errors.attitude_error_deg", "true attitude error [deg]", "#000000")]
-    attitude += [_path(f"/controller/status.angle_error.{axis}", f"pseudo angle error {axis} [rad]", COLOURS[i])
+    attitude += [_path(f"/controller/status.angle_error.{axis}", f"controller angle error {axis} [rad]", COLOURS[i])
                  for i, axis in enumerate(AXES)]
     torques = [_path(f"/plant/applied_torque.vector.{axis}", f"applied M_{axis} [N m]", COLOURS[i])
                for i, axis in enumerate(AXES)]

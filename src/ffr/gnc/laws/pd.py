@@ -123,6 +123,20 @@ def tracking_error(state: HubState, ref: Reference, form: str = "pseudo_angles")
     return TrackingError(2.0 * q_BR[:3], e_dot, omega_ref_B, omega_dot_R_B - cross3(e_dot, omega_ref_B))
 
 
+def status_errors(state: HubState, ref: Reference, form: str = "pseudo_angles") -> tuple[np.ndarray, np.ndarray]:
+    """(rate error, attitude error) as a law of error form `form` acts on them (``tracking_error``).
+
+    What controller/status reports: with ``quaternion`` the attitude error is 2 vec(q_R^-1 q) in B
+    (the rotation angle of B from R to second order) and the rate error omega - C_BR omega_R; with
+    ``pseudo_angles`` the paper's differences. The attitude error is NaN for a reference without an
+    angle (rate-only guidance), which no full-state law may track.
+    """
+    if not ref.has_attitude:
+        return rate_error(state, ref, form), np.full(3, np.nan)
+    err = tracking_error(state, ref, form)
+    return err.rate, err.angle
+
+
 class PDController:
     """M_c = -(K_p e + K_d e_dot) (Eq. 27), plus an optional feed-forward.
 
