@@ -285,6 +285,7 @@ class PlantNode(Node):
         # the loaded machine took samples slower than a 10 kHz flood sends them (the reader's
         # keep-last history then evicted the tick's own command).
         self.wake_wait = Future()
+        self.never_done = Future()  # spin_through's: never completed
         # Raw: the command's CDR bytes are unpacked by `wire` (see there why not a message object).
         self.torque_depth = torque_depth = max(int(ros['qos_depth']), TORQUE_READER_MIN_DEPTH)
         torque_events = SubscriptionEventCallbacks(matched=self._on_torque_matched,
@@ -398,23 +399,23 @@ class PlantNode(Node):
         self.commands.append((data, received))
         self._wake()
 
+    def spin_through(self, executor: EventsExecutor, seconds: float) -> None:
+        """Spin for `seconds`, every callback inside the executor (a flood costs no pass of a loop of ours)."""
+        executor.spin_until_future_complete(self.never_done, timeout_sec=max(seconds, 0.0))
+
     def _wake(self) -> None:
-        """End the current wait's spin (spin_for_command): a command is queued or the graph changed."""
+        """End the current wait's spin (spin_until_woken): a command is queued or the graph changed."""
         if not self.wake_wait.done():
             self.wake_wait.set_result(True)
 
-    def spin_for_command(self, executor: EventsExecutor, timeout_s: float) -> None:
-        """Spin until a command is queued, an event may reveal an intruder (_wake) or `timeout_s` has passed."""
+    def spin_until_woken(self, executor: EventsExecutor, timeout_s: float) -> None:
+        """Spin until a command is queued, an event may change the graph (_wake) or `timeout_s` has passed."""
         if self.wake_wait.done():
             self.wake_wait = Future()
         if self.commands:
             executor.spin_once(timeout_sec=0.0)  # what came meanwhile, then the caller takes the queue
             return
         executor.spin_until_future_complete(self.wake_wait, timeout_sec=timeout_s)
-
-    def _on_graph_event(self, _event: object) -> None:
-        self.graph_changed = True
-        self._wake()
 
     def _on_torque_matched(self, event: Any) -> None:
         self.graph_changed = True
@@ -652,7 +653,7 @@ class PlantNode(Node):
             if remaining <= 0.0 or stop.signal_name is not None:
                 self._note_flood(k, sum(self.report.rejected.values()) - refused_before, time.monotonic() - start)
                 return TIMEOUT_FAULT
-            self.spin_for_command(executor, min(remaining, SPIN_SLICE_S))
+            self.spin_until_woken(executor, min(remaining, SPIN_SLICE_S))
 
     def _note_flood(self, k: int, refused: int, waited_s: float) -> None:
         """Say so when tick k timed out while a flood was refused: the likely cause, not the controller."""
@@ -776,7 +777,7 @@ class PlantNode(Node):
                 # timeout: a command that arrived meanwhile is taken before the next tick is
                 # judged, instead of waiting in the executor and counting as a deadline miss.
                 self.window = (now_ns - self.max_command_age_ns, now_ns)
-                self.spin_for_command(executor, max(remaining, 0.0))
+                self.spin_until_woken(executor, max(remaining, 0.0))
                 if self.commands and self.intruder_found():
                     self.report.outcome = f'{INTRUDER_OUTCOME} ({self.intruder_stop}; at step {j})'
                     return
@@ -835,8 +836,7 @@ class PlantNode(Node):
             if (subscribers >= self.wait_for_subscribers and publishers >= self.wait_for_torque_publishers
                     and recorder_ready and (not self.external_controller or external >= 1)):
                 settle_end = time.monotonic() + HANDSHAKE_SETTLE_S
-                while time.monotonic() < settle_end:
-                    executor.spin_once(timeout_sec=0.05)
+                self.spin_through(executor, settle_end - time.monotonic())
                 # Matches between the other nodes (guidance -> controller -> recorder) are theirs
                 # to wait for: guidance and controller hold their answers until their readers are
                 # matched, and tick 0 waits up to startup_timeout_s for its torque.
@@ -852,7 +852,9 @@ class PlantNode(Node):
                     + f' after {self.startup_timeout_s:g} s; torque writers in the graph: '
                     + ('; '.join(e.describe() for e in intruders.writers(self, self.torque_topic)) or 'none'))
                 return False
-            executor.spin_once(timeout_sec=0.05)
+            # graph events end the spin early (_wake); a flood costs no pass of this loop and its
+            # graph queries per sample (which left the readers' histories full at tick 0)
+            self.spin_until_woken(executor, 0.05)
         return False
 
     def foreign_readers(self) -> int:
@@ -876,9 +878,7 @@ class PlantNode(Node):
 
     def linger(self, executor: EventsExecutor, seconds: float = 0.1) -> None:
         """Take the last commands, then wait until every reader has acknowledged every sample."""
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
+        self.spin_through(executor, seconds)
         publishers = (self.clock_pub, self.state_pub, self.imu_pub, self.energy_pub, self.panels_pub, self.applied_pub,
                       self.outcome_pub, self.markers.publisher)
         if self.true_state_pub is not None:
@@ -905,7 +905,7 @@ class PlantNode(Node):
         """A run stopped for a writer the graph did not list or name yet: wait for its name."""
         end = time.monotonic() + NAME_WAIT_S
         while (self.pending_intruders or not self.report.intruders) and time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
+            self.spin_until_woken(executor, 0.05)
             self.name_intruders()
         self.name_intruders(force=True)
 
