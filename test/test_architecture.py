@@ -72,7 +72,10 @@ def test_installed_package_ships_the_builtin_models(tmp_path):
     build = subprocess.run([str(PY), "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
                             "--target", str(site), str(project)], capture_output=True, text=True, timeout=600)
     assert build.returncode == 0, build.stderr[-2000:]
-    env = {"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
+    # The kernels run as plain Python here: numba compiling them anew for this install took 60 s
+    # (160 s on the loaded machine) and proves nothing about package data; every other test runs
+    # them compiled.
+    env = {"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path), "NUMBA_DISABLE_JIT": "1"}
     code = ("import sys, ffr; from ffr.cli import main; print(ffr.__file__); "
             "sys.exit(main(['list']) or main(['simulate', 'rigid_body', '--t-end', '0.05', '--out', 'out']))")
     run = subprocess.run([str(PY), "-c", code], capture_output=True, text=True, timeout=600, cwd=tmp_path, env=env)
