@@ -200,9 +200,10 @@ class MomentumBrakingController:
     def __init__(self, model_inertia: np.ndarray, torque_limit: float | np.ndarray, shaping_time_s: float,
                  rate_bandwidth: float, control_dt: float, steering: bool = True, steer_time_s: float = 5.0,
                  steer_rate_limit: float = 0.06, shape_steering_axis: bool = True, damping_reserve: float = 0.3,
-                 observer_bandwidth: float | None = None, rise_factor: float = 4.0,
+                 observer_bandwidth: float | None = None, rise_factor: float = 8.0,
                  corner_target: bool = False, prediction_horizon: float = 0.5, reversal_factor: float = 2.0,
-                 reserve_factor: float = 0.25, adapt_shaping: bool = True, panel_lag_s2: float = 0.0) -> None:
+                 reserve_factor: float = 0.0, adapt_shaping: bool = True, panel_lag_s2: float = 0.0,
+                 steer_authority: float = 1.0, ending: str = "zero_vibration", ending_damping: float = 0.0) -> None:
         self.model_inertia = model_inertia_matrix(model_inertia)
         self.inverse_inertia = np.linalg.inv(self.model_inertia)
         self.torque_limit = gain_vector(torque_limit, "torque_limit")
@@ -228,6 +229,13 @@ class MomentumBrakingController:
         self.shape_steering_axis = bool(shape_steering_axis)
         self.steer_time_s = float(steer_time_s)
         self.steer_rate_limit = float(steer_rate_limit)
+        self.steer_authority = float(steer_authority)
+        if ending not in ENDINGS:
+            raise ControlLawError(f"ending must be one of {', '.join(ENDINGS)}; got {ending!r}")
+        self.ending = ending
+        if not (0.0 <= ending_damping < 1.0):
+            raise ControlLawError(f"ending_damping must be in [0, 1); got {ending_damping!r}")
+        self.ending_damping = float(ending_damping)
         self.prediction_horizon = _at_least("prediction_horizon", prediction_horizon, 0.0)
         self.reversal_factor = _at_least("reversal_factor", reversal_factor, 1.0)
         self.reserve_factor = _at_least("reserve_factor", reserve_factor, 0.0)
@@ -252,6 +260,7 @@ class MomentumBrakingController:
         self.slew = self.torque_limit / self.shaping_time_s
         self.ring = RingPeriodEstimator(self.design_shaping_time_s, self.control_dt, self.brake_axes)
         self.brake_rate_B = np.zeros(3)
+        self.time_to_go = math.inf
 
     def record_applied(self, torque_applied_B: np.ndarray) -> None:
         """The torque the plant holds over the next period: the start of the next slew step."""
@@ -303,6 +312,7 @@ class MomentumBrakingController:
         t_a, t_b = abs(h[a]) / self.torque_limit[a], abs(h[b]) / self.torque_limit[b]
         # time to go with H on the face diagonal; steering fades out over the last two ramps
         t_diag = math.hypot(t_a, t_b) / math.sqrt(2.0)
+        self.time_to_go = t_diag
         fade = min(1.0, max(0.0, t_diag / self.shaping_time_s - 1.0))
         self.steer_fade = fade if self.steering else 0.0
         if not self.steering or fade == 0.0:
@@ -318,7 +328,7 @@ class MomentumBrakingController:
         if self.target_angle is None or abs(_wrap(stop - self.target_angle)) > math.radians(50.0):
             self.target_angle = nearest
         error = _wrap(self.target_angle - psi)
-        wanted = math.copysign(min(math.sqrt(authority * abs(error)), abs(error) / self.steer_time_s,
+        wanted = math.copysign(min(math.sqrt(self.steer_authority * authority * abs(error)), abs(error) / self.steer_time_s,
                                    self.steer_rate_limit), error)
         limit = self.model_inertia[s, s] * self.steer_rate_limit * 2.0
         return fade * float(np.clip((wanted - c0) / c1, -limit, limit))
@@ -359,6 +369,36 @@ class MomentumBrakingController:
         lag[axes] = self.panel_lag_s2 * scale * self.brake_rate_B[axes] / np.diag(self.model_inertia)[axes]
         return lag
 
+    def zero_vibration_ending(self, value: np.ndarray, limit: np.ndarray,
+                              previous: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(signed demand, fall slope in N m/s) on the braking axes at the end of the braking.
+
+        The braking ends in two steps down, T -> u_d and u_d -> 0, whose starts are half a ring
+        period T_r / 2 apart, each a ramp of tau = T_r / rise_factor (the fastest change the law
+        makes anywhere, its rise). Two steps half a period apart cancel each other's vibration of
+        the mode (the zero-vibration shaper, Singer and Seering 1990: its spectrum is zero at 1/T_r
+        for any common step shape), with u_d = T K / (1 + K), K = exp(-zeta pi / sqrt(1 - zeta^2)),
+        zeta = ``ending_damping`` the ring's closed-loop damping. Against one ramp of T_r to zero
+        (the square-root branch of part 1, which costs T_r / 2 of braking at the limit) the two
+        steps cost about T_r / 4 + tau / 2. The switching is on the momentum to go: the last ramp
+        starts at x_B = u_d tau / 2, the first at x_A = x_B + u_d (T_r / 2 - tau) + (T + u_d) tau / 2,
+        so that with H braked at these levels the second step starts T_r / 2 after the first.
+        Below x_B the demand is min(sqrt(2 (u_d / tau) |x|), omega_r |x|): the last ramp, then the
+        rate loop.
+        """
+        t_r = self.shaping_time_s
+        tau = t_r / self.rise_factor
+        zeta = self.ending_damping
+        k = math.exp(-zeta * math.pi / math.sqrt(1.0 - zeta * zeta))
+        dwell = limit * k / (1.0 + k)
+        x_b = dwell * tau / 2.0
+        x_a = x_b + dwell * (t_r / 2.0 - tau) + (limit + dwell) * tau / 2.0
+        mag = np.abs(value)
+        last = np.minimum(np.sqrt(2.0 * dwell / tau * mag), self.rate_bandwidth * mag)
+        level = np.where(mag > x_a, limit, np.where(mag > x_b, dwell, np.minimum(last, dwell)))
+        slope = np.where(previous > dwell * (1.0 + 1e-9), (limit - dwell) / tau, dwell / tau)
+        return -np.sign(value) * level, slope
+
     def compute(self, state: HubState, ref: Reference, t: float) -> np.ndarray:
         """Commanded body torque, N m: the slew-limited braking demand plus the panel damping, within T."""
         h = self.momentum(state, ref)
@@ -382,6 +422,13 @@ class MomentumBrakingController:
         brake_limit = self.torque_limit - np.minimum(self.damping_reserve * self.torque_limit,
                                                      self.reserve_factor * self.damping_envelope)
         demand = _signed_ramp_law(error, brake_limit, self.slew, self.rate_bandwidth)
+        fall_slope = self.slew.copy()
+        if self.ending == "zero_vibration" and self.time_to_go <= self.shaping_time_s:
+            # the end of the braking (the steering has faded): two half steps half a ring period apart
+            axes = list(self.brake_axes)
+            level, slope = self.zero_vibration_ending(error[axes], brake_limit[axes], np.abs(self.brake_previous_B[axes]))
+            demand[axes] = level
+            fall_slope[axes] = slope
         if self.corner_target and self.target_angle is not None and self.steer_fade > 0.0:
             # while steering, brake towards the corner of the target diagonal: the precession
             # carries H there, and a braking axis that followed the present sign of its H would
@@ -395,12 +442,12 @@ class MomentumBrakingController:
         # square-root branch follows to rest) and rises rise_factor times faster (the damping takes
         # care of what a faster rise excites, with the whole braking left to do it)
         prev = self.brake_previous_B
-        fall = self.slew * self.control_dt
-        rise = fall * self.rise_factor
+        fall = fall_slope * self.control_dt
+        rise = self.slew * self.control_dt * self.rise_factor
         rising = np.abs(demand) > np.abs(prev)
         same_sign = np.sign(demand) * np.sign(prev) >= 0.0
         # a reversal (-T to +T) slews at reversal_factor a: with 2, a one-period ramp as well
-        up = np.where(same_sign, np.where(rising, rise, fall), fall * self.reversal_factor)
+        up = np.where(same_sign, np.where(rising, rise, fall), self.slew * self.control_dt * self.reversal_factor)
         if not self.shape_steering_axis:
             # the steering axis is the panel's long axis on the stack: its torque twists the panel
             # (torsion at 25.6 Hz) and does not bend it directly
@@ -409,6 +456,9 @@ class MomentumBrakingController:
         self.brake_rate_B = (brake - prev) / self.control_dt
         self.brake_previous_B = brake
         return np.clip(brake + damping, -self.torque_limit, self.torque_limit)
+
+#: How the braking ends (``MomentumBrakingController.zero_vibration_ending``; "ramp": the square-root branch).
+ENDINGS = ("zero_vibration", "ramp")
 
 #: Panel frequencies of the built-in vehicles (Hz): (free, clamped). The stack's first bending modes
 #: are at 0.06685 and 0.06704 Hz (`ffr-sim modes stack`, x- and z-bending of Envisat's panel on the
@@ -456,7 +506,9 @@ def design_momentum_braking(inertia: np.ndarray, preset: str, torque_limit: np.n
     shaping = 1.0 / panel_hz
     # the panel's quasi-static share of the hub rate: kappa = 1 - (omega_z / omega_p)^2 over omega_z^2
     lag = (1.0 - (clamped_hz / panel_hz) ** 2) / (2.0 * math.pi * clamped_hz) ** 2
-    law = MomentumBrakingController(inertia, limits, shaping, bandwidth, control_dt, steering=steering, panel_lag_s2=lag)
+    damping = panel_mode_damping(bandwidth, panel_hz, clamped_hz)
+    law = MomentumBrakingController(inertia, limits, shaping, bandwidth, control_dt, steering=steering, panel_lag_s2=lag,
+                                    ending_damping=damping)
     j = model_inertia_matrix(inertia)
     record = {
         "rate_kr": (np.diag(j) * bandwidth).tolist(),
@@ -466,7 +518,7 @@ def design_momentum_braking(inertia: np.ndarray, preset: str, torque_limit: np.n
         "panel_frequency_hz": [float(panel_hz)],
         "panel_clamped_frequency_hz": [float(clamped_hz)],
         "shaping_time_s": [shaping],
-        "panel_damping_ratio": [panel_mode_damping(bandwidth, panel_hz, clamped_hz)],
+        "panel_damping_ratio": [damping],
         "momentum_steering": [1.0 if steering else 0.0],
     }
     return law, record
