@@ -203,7 +203,7 @@ class MomentumBrakingController:
                  observer_bandwidth: float | None = None, rise_factor: float = 8.0,
                  corner_target: bool = False, prediction_horizon: float = 0.5, reversal_factor: float = 2.0,
                  reserve_factor: float = 0.0, adapt_shaping: bool = True, panel_lag_s2: float = 0.0,
-                 steer_authority: float = 1.0, ending: str = "zero_vibration", ending_damping: float = 0.0) -> None:
+                 steer_margin: float = 1.0, steer_lag: float = 0.5, ending: str = "zero_vibration", ending_damping: float = 0.0) -> None:
         self.model_inertia = model_inertia_matrix(model_inertia)
         self.inverse_inertia = np.linalg.inv(self.model_inertia)
         self.torque_limit = gain_vector(torque_limit, "torque_limit")
@@ -229,7 +229,10 @@ class MomentumBrakingController:
         self.shape_steering_axis = bool(shape_steering_axis)
         self.steer_time_s = float(steer_time_s)
         self.steer_rate_limit = float(steer_rate_limit)
-        self.steer_authority = float(steer_authority)
+        if not (0.0 < steer_margin <= 1.0):
+            raise ControlLawError(f"steer_margin must be in (0, 1]; got {steer_margin!r}")
+        self.steer_margin = float(steer_margin)
+        self.steer_lag = _at_least("steer_lag", steer_lag, 0.0)
         if ending not in ENDINGS:
             raise ControlLawError(f"ending must be one of {', '.join(ENDINGS)}; got {ending!r}")
         self.ending = ending
@@ -304,8 +307,14 @@ class MomentumBrakingController:
         The target diagonal is the one nearest to where the precession would stop if H_s were
         braked at the full torque now (psi + p |p| / (2 |c1| T_s), p = c1 H_s the precession
         rate), kept until that stopping angle is more than 50 deg from it (hysteresis). The
-        precession rate commanded is the stopping curve towards it, sqrt(|c1| T_s |dpsi|) (half
-        the authority, for margin), at most |dpsi| / steer_time_s and steer_rate_limit.
+        precession rate commanded is the stopping curve towards it, sqrt(2 m |c1| T_s |e|)
+        (m = ``steer_margin`` of the authority, 1 by default), at most |e| / steer_time_s and
+        steer_rate_limit, with e the angle to go counted from where H will be ``steer_lag``
+        shaping times ahead at the present rate (the steering torque is shaped: a reversal at
+        reversal_factor a takes 2 T_r / reversal_factor, 0.5 T_r late on average with the defaults).
+        Before (half the authority, no lag) the turn was decelerated from the start: on the stack
+        H crossed the x-y plane (psi = 90 deg, where the face is braked at 1/sqrt(2) of the rate on
+        the diagonal) at 2.0 deg/s 17.2 s in, now at 2.55 deg/s 14.5 s in.
         """
         a, b = self.brake_axes
         s = self.steer_axis
@@ -327,8 +336,10 @@ class MomentumBrakingController:
         nearest = math.pi / 4.0 + (math.pi / 2.0) * math.floor((stop - math.pi / 4.0) / (math.pi / 2.0) + 0.5)
         if self.target_angle is None or abs(_wrap(stop - self.target_angle)) > math.radians(50.0):
             self.target_angle = nearest
-        error = _wrap(self.target_angle - psi)
-        wanted = math.copysign(min(math.sqrt(self.steer_authority * authority * abs(error)), abs(error) / self.steer_time_s,
+        # the angle to go counted from where H will be when the steering torque has reversed: a
+        # reversal at reversal_factor a takes 2 T_r / reversal_factor, on average half of it late
+        error = _wrap(self.target_angle - psi) - (rate + c0) * self.steer_lag * self.shaping_time_s
+        wanted = math.copysign(min(math.sqrt(2.0 * self.steer_margin * authority * abs(error)), abs(error) / self.steer_time_s,
                                    self.steer_rate_limit), error)
         limit = self.model_inertia[s, s] * self.steer_rate_limit * 2.0
         return fade * float(np.clip((wanted - c0) / c1, -limit, limit))
