@@ -234,6 +234,52 @@ def test_torque_is_ramped_and_stays_in_the_box():
     assert np.max(np.abs(np.rad2deg(ts.omega[-1]))) < 0.01
 
 
+def test_braking_ends_in_two_half_steps_that_leave_the_mode_still_and_end_sooner():
+    """The zero-vibration ending on the rigid stack from 0.5 deg/s about all axes: on each braking axis
+    the torque's last fall from T to 0 is two steps whose starts are half a shaping period apart, so
+    the vibration they leave in the mode they are shaped for, the panel ringing at 1 / T_r with the
+    closed loop's damping zeta, |sum dM e^((zeta w + i w_d) t)| / (T e^(zeta w t_end)) (a share of
+    what a step of T at the end would leave), is below 3 % (exact for the two steps; 3 % allows the
+    rate loop's last N m and the 10 ms ticks), against 7 % for the same steps on an undamped mode
+    (the step sizes, 0.54 and 0.46 T, are the damped mode's); and the rates are within
+    0.01 deg/s sooner than with the one-period ramp (``ending="ramp"``), by at least 0.5 s: the ramp
+    costs T_r / 2 = 7.5 s of braking at the limit, of which the tolerance hides the last
+    sqrt(2 h T_r / T) = 3.7 s (h = J_x 0.01 deg/s = 23 N m s), the two steps T_r / 4 + T_r / 16 = 4.7 s,
+    of which it hides about the last step's 1.9 s: about 1 s sooner by that count, 0.7 s measured
+    (deterministic), 0.5 s asserted."""
+    omega0 = np.deg2rad([0.5, 0.5, 0.5])
+    t_r = 1.0 / 0.0669
+    settle = {}
+    for ending in ("zero_vibration", "ramp"):
+        plant = RigidPlant(J_STACK, step=1e-3, omega0_BN_B=omega0)
+        law = MomentumBrakingController(J_STACK, 50.0, t_r, panel_damping_bandwidth(0.0669, 0.0611), 0.01,
+                                        ending=ending, ending_damping=panel_mode_damping(0.44, 0.0669, 0.0611))
+        ts = run_closed_loop(plant, _ZeroRate(), law, Saturation(50.0), SensorModel(), 60.0, 0.01)
+        fast = np.flatnonzero(np.max(np.abs(np.rad2deg(ts.omega)), axis=1) >= 0.01)
+        settle[ending] = ts.t[fast[-1] + 1]
+        if ending == "zero_vibration":
+            m = ts.torque_applied
+            for axis in (0, 2):
+                # the ending: from the last tick at the limit on (within 0.1 N m: on the rigid plant
+                # the damping torque is the observer's round-off, a few 0.01 N m)
+                start = np.flatnonzero(np.abs(m[:, axis]) >= 50.0 - 0.1)[-1]
+                dm = np.diff(m[start:, axis])
+                t = ts.t[start + 1:]
+                w = 2.0 * math.pi / t_r
+                zeta = law.ending_damping
+                decay = np.exp(zeta * w * (t - t[-1]))
+                residual = abs(np.sum(dm * decay * np.exp(1j * w * math.sqrt(1.0 - zeta**2) * t))) / 50.0
+                assert residual < 0.03, (axis, residual)
+                undamped = abs(np.sum(dm * np.exp(1j * w * t))) / 50.0
+                assert undamped > 0.05
+                # the dwell between the steps: near u_d = T K / (1 + K), not a ramp through it
+                level = np.abs(m[start:, axis])
+                k = math.exp(-law.ending_damping * math.pi / math.sqrt(1.0 - law.ending_damping ** 2))
+                dwell = np.abs(level - 50.0 * k / (1.0 + k)) < 1.0
+                assert np.sum(dwell) * 0.01 > 0.3 * t_r
+    assert settle["zero_vibration"] <= settle["ramp"] - 0.5, settle
+
+
 def test_scenario_file_builds_the_law_and_bad_designs_are_refused():
     """params/stack_detumbling_momentum_braking.yaml builds the law with the stack's panel design
     (one panel period, the panel-damping bandwidth); a clamped frequency above the free one and a

@@ -15,12 +15,16 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    constant rate a_i to zero exactly when H_i does (a ramp of T_r: a ramp that lasts one period of
    a mode leaves that mode no residual vibration, its spectrum's first zero being at 1/T_r), and
    the linear branch near rest is the rate loop M = -K_r omega, K_r = J omega_r. The braking
-   command falls at most a_i per second, rises at most ``rise_factor`` a_i and reverses at
-   2 a_i (-T to +T in one T_r, again a one-period ramp). Where the gyroscopic turn carries H_i
+   command falls at most a_i per second, rises at most ``rise_factor`` a_i (8: in T_r / 8) and
+   reverses at 2 a_i (-T to +T in one T_r, again a one-period ramp). **The end** of the braking
+   on the two braking axes (``zero_vibration_ending``, once the time to go is below T_r) is not
+   the one-period ramp but two steps down, T -> u_d -> 0, half a ring period apart (the
+   zero-vibration shaper): it costs about T_r / 4 + T_r / 16 of braking at the limit instead of
+   T_r / 2 and leaves the panel as still. Where the gyroscopic turn carries H_i
    through zero (H crossing an axis in the body), the braking axes take the sign of H_i predicted
    T_r / 2 ahead by that turn, so the reversal ramp is centred on the crossing.
    T_r starts at the design period 1 / f_p and becomes the period at which the panel is measured
-   to ring on the hub (``RingPeriodEstimator``, the residual of part 3), so the last ramp leaves
+   to ring on the hub (``RingPeriodEstimator``, the residual of part 3), so the ending leaves
    the panel still even when its frequency is off the design (sinc(0.8) = 23 % of the braking's
    deflection is left by a design-period ramp on a panel 20 % softer).
 2. **Momentum steering through the axis of least inertia** (s; y on the stack). With the two
@@ -36,7 +40,10 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    better (``invariant_time_bound``). The steering therefore only has to get H onto the diagonal
    quickly: the initial H_s (1667 N m s on the stack) turns psi by about 60 deg whatever the
    torque, so the law lets it carry H on to the next diagonal at up to ``steer_rate_limit``
-   (0.06 rad/s) rather than holding it back.
+   (0.06 rad/s) rather than holding it back, on the stopping curve of the whole y authority with
+   the angle to go counted half a shaping time ahead (the shaped y torque reverses that late):
+   the faster H passes the braking axis (psi = 90 deg, braked at 1/sqrt(2) of the diagonal's
+   rate), the less braking the turn costs.
 3. **Panel damping through the hub rate.** The linear branch's omega_r is the gain of direct rate
    feedback that damps the first panel mode most: for a hub with one flexible mode, pole omega_p
    (the panel on the free vehicle) and zero omega_z (the panel clamped at its root), the loop
@@ -46,8 +53,10 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    hub rate that a rigid-body model of the vehicle (driven by the applied torque, pulled to the
    measurement at ``observer_bandwidth``, below the panel) does not explain (``panel_rate``; the
    model includes the panel's quasi-static lag under a braking ramp, ``panel_lag``, so that a
-   ramp is not taken for ringing); the braking leaves room for it (a quarter of its envelope, at most
-   ``damping_reserve`` of the limit).
+   ramp is not taken for ringing). The braking leaves it no room by default (``reserve_factor``
+   0): the half of the damping torque that would add to a braking at the limit is clipped, which
+   costs the braking nothing, while a reserve is braking given up whether the damping uses it
+   or not (on the stack: a reserve of a quarter of the damping envelope settled 0.9 s later).
 
 Parts 1 and 3 act per body axis; part 2 assumes principal body axes (the stack's Eq. 20 tensor is
 diagonal) and is skipped when the steering sensitivity vanishes.
@@ -178,7 +187,10 @@ class MomentumBrakingController:
             that torque twists the panel and hardly bends it, the option leaves it unshaped).
         damping_reserve: largest share of the limit the braking leaves to the panel damping.
         observer_bandwidth: rad/s (default omega_r / 4).
-        rise_factor: the braking torque rises at most this many times a_i (>= 1).
+        rise_factor: the braking torque rises at most this many times a_i (>= 1; default 8: 0 to T
+            in T_r / 8, which still filters the panel's higher modes; the rise leaves
+            sinc(1 / rise_factor) of the step's deflection ringing, 0.97 at 8 and 0.90 at 4, so a
+            slower rise buys the first mode little and costs T_r / (2 rise_factor) of braking).
         corner_target: while steering, brake towards the corner of the target diagonal rather than
             with the present sign of H (default False: measured slower on the stack).
         prediction_horizon: the braking axes take the sign of H predicted this many shaping times
@@ -187,12 +199,20 @@ class MomentumBrakingController:
         reversal_factor: a braking torque that changes sign slews at this many times a_i (default 2:
             -T to +T in one shaping time, the same one-period ramp that leaves the panel still).
         reserve_factor: the braking leaves this many times the damping envelope to the damping
-            (default 0.25, at most damping_reserve of the limit).
+            (default 0: none, module docstring part 3; at most damping_reserve of the limit).
         adapt_shaping: measure the panel's ringing period on the hub rate (``RingPeriodEstimator``)
             and shape with it once three periods are measured (default True).
         panel_lag_s2: kappa / omega_c^2 (s^2), the panel's quasi-static share of the hub rate
             (``panel_lag``): a braking torque changing at dM/dt moves the hub rate of a braking axis
             by panel_lag dM/dt / J_i beside the rigid body's (0: a rigid vehicle).
+        steer_margin: share of the steering authority the stopping curve of the turn uses (0, 1]
+            (default 1; ``steering_momentum``).
+        steer_lag: the steering counts the angle to go from this many shaping times ahead (default
+            0.5: the shaped steering torque reverses in one shaping time).
+        ending: "zero_vibration" (default: two half steps half a ring period apart) or "ramp"
+            (the square-root branch to rest, one ramp of T_r).
+        ending_damping: the ring's damping ratio in the closed loop, which sets the zero-vibration
+            step sizes (``design_momentum_braking`` passes ``panel_mode_damping``; default 0).
     """
 
     mode = "rate"
