@@ -38,6 +38,7 @@ SLOW_TESTS = frozenset({
     ("test_momentum_braking.py", "test_reduced_flexible_detumbling"),
     ("test_momentum_braking.py", "test_bound_holds_for_the_law_on_the_rigid_stack"),
     ("test_momentum_braking.py", "test_torque_is_ramped_and_stays_in_the_box"),
+    ("test_momentum_braking.py", "test_braking_ends_in_two_half_steps"),
     ("test_momentum_braking.py", "test_stack_panel_frequencies_come_from_the_model"),
 })
 
