@@ -15,12 +15,16 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    constant rate a_i to zero exactly when H_i does (a ramp of T_r: a ramp that lasts one period of
    a mode leaves that mode no residual vibration, its spectrum's first zero being at 1/T_r), and
    the linear branch near rest is the rate loop M = -K_r omega, K_r = J omega_r. The braking
-   command falls at most a_i per second, rises at most ``rise_factor`` a_i and reverses at
-   2 a_i (-T to +T in one T_r, again a one-period ramp). Where the gyroscopic turn carries H_i
+   command falls at most a_i per second, rises at most ``rise_factor`` a_i (8: in T_r / 8) and
+   reverses at 2 a_i (-T to +T in one T_r, again a one-period ramp). **The end** of the braking
+   on the two braking axes (``zero_vibration_ending``, once the time to go is below T_r) is not
+   the one-period ramp but two steps down, T -> u_d -> 0, half a ring period apart (the
+   zero-vibration shaper): it costs about T_r / 4 + T_r / 16 of braking at the limit instead of
+   T_r / 2 and leaves the panel as still. Where the gyroscopic turn carries H_i
    through zero (H crossing an axis in the body), the braking axes take the sign of H_i predicted
    T_r / 2 ahead by that turn, so the reversal ramp is centred on the crossing.
    T_r starts at the design period 1 / f_p and becomes the period at which the panel is measured
-   to ring on the hub (``RingPeriodEstimator``, the residual of part 3), so the last ramp leaves
+   to ring on the hub (``RingPeriodEstimator``, the residual of part 3), so the ending leaves
    the panel still even when its frequency is off the design (sinc(0.8) = 23 % of the braking's
    deflection is left by a design-period ramp on a panel 20 % softer).
 2. **Momentum steering through the axis of least inertia** (s; y on the stack). With the two
@@ -36,7 +40,10 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    better (``invariant_time_bound``). The steering therefore only has to get H onto the diagonal
    quickly: the initial H_s (1667 N m s on the stack) turns psi by about 60 deg whatever the
    torque, so the law lets it carry H on to the next diagonal at up to ``steer_rate_limit``
-   (0.06 rad/s) rather than holding it back.
+   (0.06 rad/s) rather than holding it back, on the stopping curve of the whole y authority with
+   the angle to go counted half a shaping time ahead (the shaped y torque reverses that late):
+   the faster H passes the braking axis (psi = 90 deg, braked at 1/sqrt(2) of the diagonal's
+   rate), the less braking the turn costs.
 3. **Panel damping through the hub rate.** The linear branch's omega_r is the gain of direct rate
    feedback that damps the first panel mode most: for a hub with one flexible mode, pole omega_p
    (the panel on the free vehicle) and zero omega_z (the panel clamped at its root), the loop
@@ -46,8 +53,10 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    hub rate that a rigid-body model of the vehicle (driven by the applied torque, pulled to the
    measurement at ``observer_bandwidth``, below the panel) does not explain (``panel_rate``; the
    model includes the panel's quasi-static lag under a braking ramp, ``panel_lag``, so that a
-   ramp is not taken for ringing); the braking leaves room for it (a quarter of its envelope, at most
-   ``damping_reserve`` of the limit).
+   ramp is not taken for ringing). The braking leaves it no room by default (``reserve_factor``
+   0): the half of the damping torque that would add to a braking at the limit is clipped, which
+   costs the braking nothing, while a reserve is braking given up whether the damping uses it
+   or not (on the stack: a reserve of a quarter of the damping envelope settled 0.9 s later).
 
 Parts 1 and 3 act per body axis; part 2 assumes principal body axes (the stack's Eq. 20 tensor is
 diagonal) and is skipped when the steering sensitivity vanishes.
@@ -178,7 +187,10 @@ class MomentumBrakingController:
             that torque twists the panel and hardly bends it, the option leaves it unshaped).
         damping_reserve: largest share of the limit the braking leaves to the panel damping.
         observer_bandwidth: rad/s (default omega_r / 4).
-        rise_factor: the braking torque rises at most this many times a_i (>= 1).
+        rise_factor: the braking torque rises at most this many times a_i (>= 1; default 8: 0 to T
+            in T_r / 8, which still filters the panel's higher modes; the rise leaves
+            sinc(1 / rise_factor) of the step's deflection ringing, 0.97 at 8 and 0.90 at 4, so a
+            slower rise buys the first mode little and costs T_r / (2 rise_factor) of braking).
         corner_target: while steering, brake towards the corner of the target diagonal rather than
             with the present sign of H (default False: measured slower on the stack).
         prediction_horizon: the braking axes take the sign of H predicted this many shaping times
@@ -187,12 +199,20 @@ class MomentumBrakingController:
         reversal_factor: a braking torque that changes sign slews at this many times a_i (default 2:
             -T to +T in one shaping time, the same one-period ramp that leaves the panel still).
         reserve_factor: the braking leaves this many times the damping envelope to the damping
-            (default 0.25, at most damping_reserve of the limit).
+            (default 0: none, module docstring part 3; at most damping_reserve of the limit).
         adapt_shaping: measure the panel's ringing period on the hub rate (``RingPeriodEstimator``)
             and shape with it once three periods are measured (default True).
         panel_lag_s2: kappa / omega_c^2 (s^2), the panel's quasi-static share of the hub rate
             (``panel_lag``): a braking torque changing at dM/dt moves the hub rate of a braking axis
             by panel_lag dM/dt / J_i beside the rigid body's (0: a rigid vehicle).
+        steer_margin: share of the steering authority the stopping curve of the turn uses (0, 1]
+            (default 1; ``steering_momentum``).
+        steer_lag: the steering counts the angle to go from this many shaping times ahead (default
+            0.5: the shaped steering torque reverses in one shaping time).
+        ending: "zero_vibration" (default: two half steps half a ring period apart) or "ramp"
+            (the square-root branch to rest, one ramp of T_r).
+        ending_damping: the ring's damping ratio in the closed loop, which sets the zero-vibration
+            step sizes (``design_momentum_braking`` passes ``panel_mode_damping``; default 0).
     """
 
     mode = "rate"
@@ -200,9 +220,10 @@ class MomentumBrakingController:
     def __init__(self, model_inertia: np.ndarray, torque_limit: float | np.ndarray, shaping_time_s: float,
                  rate_bandwidth: float, control_dt: float, steering: bool = True, steer_time_s: float = 5.0,
                  steer_rate_limit: float = 0.06, shape_steering_axis: bool = True, damping_reserve: float = 0.3,
-                 observer_bandwidth: float | None = None, rise_factor: float = 4.0,
+                 observer_bandwidth: float | None = None, rise_factor: float = 8.0,
                  corner_target: bool = False, prediction_horizon: float = 0.5, reversal_factor: float = 2.0,
-                 reserve_factor: float = 0.25, adapt_shaping: bool = True, panel_lag_s2: float = 0.0) -> None:
+                 reserve_factor: float = 0.0, adapt_shaping: bool = True, panel_lag_s2: float = 0.0,
+                 steer_margin: float = 1.0, steer_lag: float = 0.5, ending: str = "zero_vibration", ending_damping: float = 0.0) -> None:
         self.model_inertia = model_inertia_matrix(model_inertia)
         self.inverse_inertia = np.linalg.inv(self.model_inertia)
         self.torque_limit = gain_vector(torque_limit, "torque_limit")
@@ -228,6 +249,16 @@ class MomentumBrakingController:
         self.shape_steering_axis = bool(shape_steering_axis)
         self.steer_time_s = float(steer_time_s)
         self.steer_rate_limit = float(steer_rate_limit)
+        if not (0.0 < steer_margin <= 1.0):
+            raise ControlLawError(f"steer_margin must be in (0, 1]; got {steer_margin!r}")
+        self.steer_margin = float(steer_margin)
+        self.steer_lag = _at_least("steer_lag", steer_lag, 0.0)
+        if ending not in ENDINGS:
+            raise ControlLawError(f"ending must be one of {', '.join(ENDINGS)}; got {ending!r}")
+        self.ending = ending
+        if not (0.0 <= ending_damping < 1.0):
+            raise ControlLawError(f"ending_damping must be in [0, 1); got {ending_damping!r}")
+        self.ending_damping = float(ending_damping)
         self.prediction_horizon = _at_least("prediction_horizon", prediction_horizon, 0.0)
         self.reversal_factor = _at_least("reversal_factor", reversal_factor, 1.0)
         self.reserve_factor = _at_least("reserve_factor", reserve_factor, 0.0)
@@ -252,6 +283,7 @@ class MomentumBrakingController:
         self.slew = self.torque_limit / self.shaping_time_s
         self.ring = RingPeriodEstimator(self.design_shaping_time_s, self.control_dt, self.brake_axes)
         self.brake_rate_B = np.zeros(3)
+        self.time_to_go = math.inf
 
     def record_applied(self, torque_applied_B: np.ndarray) -> None:
         """The torque the plant holds over the next period: the start of the next slew step."""
@@ -295,14 +327,21 @@ class MomentumBrakingController:
         The target diagonal is the one nearest to where the precession would stop if H_s were
         braked at the full torque now (psi + p |p| / (2 |c1| T_s), p = c1 H_s the precession
         rate), kept until that stopping angle is more than 50 deg from it (hysteresis). The
-        precession rate commanded is the stopping curve towards it, sqrt(|c1| T_s |dpsi|) (half
-        the authority, for margin), at most |dpsi| / steer_time_s and steer_rate_limit.
+        precession rate commanded is the stopping curve towards it, sqrt(2 m |c1| T_s |e|)
+        (m = ``steer_margin`` of the authority, 1 by default), at most |e| / steer_time_s and
+        steer_rate_limit, with e the angle to go counted from where H will be ``steer_lag``
+        shaping times ahead at the present rate (the steering torque is shaped: a reversal at
+        reversal_factor a takes 2 T_r / reversal_factor, 0.5 T_r late on average with the defaults).
+        Before (half the authority, no lag) the turn was decelerated from the start: on the stack
+        H crossed the x-y plane (psi = 90 deg, where the face is braked at 1/sqrt(2) of the rate on
+        the diagonal) at 2.0 deg/s 17.2 s in, now at 2.55 deg/s 14.5 s in.
         """
         a, b = self.brake_axes
         s = self.steer_axis
         t_a, t_b = abs(h[a]) / self.torque_limit[a], abs(h[b]) / self.torque_limit[b]
         # time to go with H on the face diagonal; steering fades out over the last two ramps
         t_diag = math.hypot(t_a, t_b) / math.sqrt(2.0)
+        self.time_to_go = t_diag
         fade = min(1.0, max(0.0, t_diag / self.shaping_time_s - 1.0))
         self.steer_fade = fade if self.steering else 0.0
         if not self.steering or fade == 0.0:
@@ -317,8 +356,10 @@ class MomentumBrakingController:
         nearest = math.pi / 4.0 + (math.pi / 2.0) * math.floor((stop - math.pi / 4.0) / (math.pi / 2.0) + 0.5)
         if self.target_angle is None or abs(_wrap(stop - self.target_angle)) > math.radians(50.0):
             self.target_angle = nearest
-        error = _wrap(self.target_angle - psi)
-        wanted = math.copysign(min(math.sqrt(authority * abs(error)), abs(error) / self.steer_time_s,
+        # the angle to go counted from where H will be when the steering torque has reversed: a
+        # reversal at reversal_factor a takes 2 T_r / reversal_factor, on average half of it late
+        error = _wrap(self.target_angle - psi) - (rate + c0) * self.steer_lag * self.shaping_time_s
+        wanted = math.copysign(min(math.sqrt(2.0 * self.steer_margin * authority * abs(error)), abs(error) / self.steer_time_s,
                                    self.steer_rate_limit), error)
         limit = self.model_inertia[s, s] * self.steer_rate_limit * 2.0
         return fade * float(np.clip((wanted - c0) / c1, -limit, limit))
@@ -359,6 +400,36 @@ class MomentumBrakingController:
         lag[axes] = self.panel_lag_s2 * scale * self.brake_rate_B[axes] / np.diag(self.model_inertia)[axes]
         return lag
 
+    def zero_vibration_ending(self, value: np.ndarray, limit: np.ndarray,
+                              previous: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(signed demand, fall slope in N m/s) on the braking axes at the end of the braking.
+
+        The braking ends in two steps down, T -> u_d and u_d -> 0, whose starts are half a ring
+        period T_r / 2 apart, each a ramp of tau = T_r / rise_factor (the fastest change the law
+        makes anywhere, its rise). Two steps half a period apart cancel each other's vibration of
+        the mode (the zero-vibration shaper, Singer and Seering 1990: its spectrum is zero at 1/T_r
+        for any common step shape), with u_d = T K / (1 + K), K = exp(-zeta pi / sqrt(1 - zeta^2)),
+        zeta = ``ending_damping`` the ring's closed-loop damping. Against one ramp of T_r to zero
+        (the square-root branch of part 1, which costs T_r / 2 of braking at the limit) the two
+        steps cost about T_r / 4 + tau / 2. The switching is on the momentum to go: the last ramp
+        starts at x_B = u_d tau / 2, the first at x_A = x_B + u_d (T_r / 2 - tau) + (T + u_d) tau / 2,
+        so that with H braked at these levels the second step starts T_r / 2 after the first.
+        Below x_B the demand is min(sqrt(2 (u_d / tau) |x|), omega_r |x|): the last ramp, then the
+        rate loop.
+        """
+        t_r = self.shaping_time_s
+        tau = t_r / self.rise_factor
+        zeta = self.ending_damping
+        k = math.exp(-zeta * math.pi / math.sqrt(1.0 - zeta * zeta))
+        dwell = limit * k / (1.0 + k)
+        x_b = dwell * tau / 2.0
+        x_a = x_b + dwell * (t_r / 2.0 - tau) + (limit + dwell) * tau / 2.0
+        mag = np.abs(value)
+        last = np.minimum(np.sqrt(2.0 * dwell / tau * mag), self.rate_bandwidth * mag)
+        level = np.where(mag > x_a, limit, np.where(mag > x_b, dwell, np.minimum(last, dwell)))
+        slope = np.where(previous > dwell * (1.0 + 1e-9), (limit - dwell) / tau, dwell / tau)
+        return -np.sign(value) * level, slope
+
     def compute(self, state: HubState, ref: Reference, t: float) -> np.ndarray:
         """Commanded body torque, N m: the slew-limited braking demand plus the panel damping, within T."""
         h = self.momentum(state, ref)
@@ -382,6 +453,13 @@ class MomentumBrakingController:
         brake_limit = self.torque_limit - np.minimum(self.damping_reserve * self.torque_limit,
                                                      self.reserve_factor * self.damping_envelope)
         demand = _signed_ramp_law(error, brake_limit, self.slew, self.rate_bandwidth)
+        fall_slope = self.slew.copy()
+        if self.ending == "zero_vibration" and self.time_to_go <= self.shaping_time_s:
+            # the end of the braking (the steering has faded): two half steps half a ring period apart
+            axes = list(self.brake_axes)
+            level, slope = self.zero_vibration_ending(error[axes], brake_limit[axes], np.abs(self.brake_previous_B[axes]))
+            demand[axes] = level
+            fall_slope[axes] = slope
         if self.corner_target and self.target_angle is not None and self.steer_fade > 0.0:
             # while steering, brake towards the corner of the target diagonal: the precession
             # carries H there, and a braking axis that followed the present sign of its H would
@@ -395,12 +473,12 @@ class MomentumBrakingController:
         # square-root branch follows to rest) and rises rise_factor times faster (the damping takes
         # care of what a faster rise excites, with the whole braking left to do it)
         prev = self.brake_previous_B
-        fall = self.slew * self.control_dt
-        rise = fall * self.rise_factor
+        fall = fall_slope * self.control_dt
+        rise = self.slew * self.control_dt * self.rise_factor
         rising = np.abs(demand) > np.abs(prev)
         same_sign = np.sign(demand) * np.sign(prev) >= 0.0
         # a reversal (-T to +T) slews at reversal_factor a: with 2, a one-period ramp as well
-        up = np.where(same_sign, np.where(rising, rise, fall), fall * self.reversal_factor)
+        up = np.where(same_sign, np.where(rising, rise, fall), self.slew * self.control_dt * self.reversal_factor)
         if not self.shape_steering_axis:
             # the steering axis is the panel's long axis on the stack: its torque twists the panel
             # (torsion at 25.6 Hz) and does not bend it directly
@@ -409,6 +487,9 @@ class MomentumBrakingController:
         self.brake_rate_B = (brake - prev) / self.control_dt
         self.brake_previous_B = brake
         return np.clip(brake + damping, -self.torque_limit, self.torque_limit)
+
+#: How the braking ends (``MomentumBrakingController.zero_vibration_ending``; "ramp": the square-root branch).
+ENDINGS = ("zero_vibration", "ramp")
 
 #: Panel frequencies of the built-in vehicles (Hz): (free, clamped). The stack's first bending modes
 #: are at 0.06685 and 0.06704 Hz (`ffr-sim modes stack`, x- and z-bending of Envisat's panel on the
@@ -456,7 +537,9 @@ def design_momentum_braking(inertia: np.ndarray, preset: str, torque_limit: np.n
     shaping = 1.0 / panel_hz
     # the panel's quasi-static share of the hub rate: kappa = 1 - (omega_z / omega_p)^2 over omega_z^2
     lag = (1.0 - (clamped_hz / panel_hz) ** 2) / (2.0 * math.pi * clamped_hz) ** 2
-    law = MomentumBrakingController(inertia, limits, shaping, bandwidth, control_dt, steering=steering, panel_lag_s2=lag)
+    damping = panel_mode_damping(bandwidth, panel_hz, clamped_hz)
+    law = MomentumBrakingController(inertia, limits, shaping, bandwidth, control_dt, steering=steering, panel_lag_s2=lag,
+                                    ending_damping=damping)
     j = model_inertia_matrix(inertia)
     record = {
         "rate_kr": (np.diag(j) * bandwidth).tolist(),
@@ -466,7 +549,7 @@ def design_momentum_braking(inertia: np.ndarray, preset: str, torque_limit: np.n
         "panel_frequency_hz": [float(panel_hz)],
         "panel_clamped_frequency_hz": [float(clamped_hz)],
         "shaping_time_s": [shaping],
-        "panel_damping_ratio": [panel_mode_damping(bandwidth, panel_hz, clamped_hz)],
+        "panel_damping_ratio": [damping],
         "momentum_steering": [1.0 if steering else 0.0],
     }
     return law, record
