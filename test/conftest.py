@@ -53,12 +53,23 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 
 
 def pytest_collection_finish(session: pytest.Session) -> None:
-    """Start the 600 s stack run of test_long_run_memory in the background when that test is
-    selected: its wall time, mostly waiting, then overlaps the other tests (ros_helpers/long_stack_run.py)."""
+    """Before any bench run starts, compile the kernels into numba's cache (support/kernel_cache.py:
+    on a fresh clone, runs started side by side each compiled them at once and timed out). Then start
+    the 600 s stack run of test_long_run_memory in the background when that test is selected: its
+    wall time, mostly waiting, then overlaps the other tests (ros_helpers/long_stack_run.py)."""
+    import sys
+    from pathlib import Path
+
+    if any(item.path.name in ROS_FILES for item in session.items):
+        sys.path.insert(0, str(Path(__file__).parent / "support"))
+        import kernel_cache
+
+        seconds = kernel_cache.warm()
+        reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+        if reporter is not None:
+            reporter.write_line(f"engine kernels in numba's cache ({seconds:.1f} s)")
     if any(item.path.name == "test_long_run_memory.py" for item in session.items):
-        import sys
         import tempfile
-        from pathlib import Path
 
         sys.path.insert(0, str(Path(__file__).parent / "ros_helpers"))
         import long_stack_run
