@@ -403,6 +403,11 @@ class PlantNode(Node):
         """Spin for `seconds`, every callback inside the executor (a flood costs no pass of a loop of ours)."""
         executor.spin_until_future_complete(self.never_done, timeout_sec=max(seconds, 0.0))
 
+    def _graph_event(self) -> None:
+        """An event that may change the graph: look at it at the next check, and end the current spin."""
+        self.graph_changed = True
+        self._wake()
+
     def _wake(self) -> None:
         """End the current wait's spin (spin_until_woken): a command is queued or the graph changed."""
         if not self.wake_wait.done():
@@ -412,14 +417,10 @@ class PlantNode(Node):
         """Spin until a command is queued, an event may change the graph (_wake) or `timeout_s` has passed."""
         if self.wake_wait.done():
             self.wake_wait = Future()
-        if self.commands:
-            executor.spin_once(timeout_sec=0.0)  # what came meanwhile, then the caller takes the queue
-            return
         executor.spin_until_future_complete(self.wake_wait, timeout_sec=timeout_s)
 
     def _on_torque_matched(self, event: Any) -> None:
-        self.graph_changed = True
-        self._wake()
+        self._graph_event()
         allowed = self.allowed_torque_gids
         if allowed is not None and int(event.current_count) > max(len(allowed), 1):
             self._discovered()
@@ -437,8 +438,7 @@ class PlantNode(Node):
         """
         def seen(kind: str, event: Any) -> None:
             self.writers_seen[topic_name][kind] = int(event.total_count)
-            self.graph_changed = True
-            self._wake()
+            self._graph_event()
             if sum(self.writers_seen[topic_name].values()) > self.own_writers[topic_name] and not self.suspected_topic:
                 self.suspected_topic = topic_name
                 self._discovered()
@@ -448,12 +448,10 @@ class PlantNode(Node):
     def _on_reader_mismatch(self, _event: object) -> None:
         # A reader our writer cannot serve: our own sentinels, or a foreign reader (a second
         # plant's sentinels): look at the graph.
-        self.graph_changed = True
-        self._wake()
+        self._graph_event()
 
     def _on_torque_mismatch(self, event: object) -> None:
-        self.graph_changed = True
-        self._wake()
+        self._graph_event()
         policy = getattr(getattr(event, 'last_policy_kind', None), 'name', '?').removeprefix('RMW_QOS_POLICY_')
         self.get_logger().warning(
             f'a writer on {self.torque_topic} does not match the plant\'s reader (torque_reliability '

@@ -5,6 +5,7 @@ import time
 from typing import TYPE_CHECKING
 
 from rclpy.duration import Duration
+from rclpy.exceptions import InvalidHandle
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ffr_ros.stamps import NS_PER_S
@@ -156,8 +157,6 @@ class ReaderSwapGuard:
         self._guarded(self.executor.spin_until_future_complete, future, timeout_sec=timeout_sec)
 
     def _guarded(self, spin, *args, **kwargs) -> None:
-        from rclpy.exceptions import InvalidHandle
-
         try:
             spin(*args, **kwargs)
         except InvalidHandle:

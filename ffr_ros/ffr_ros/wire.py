@@ -285,7 +285,7 @@ def _is_plain_cdr(data: bytes) -> bool:
     return len(data) >= _ENCAPSULATION_BYTES and bytes(data[:2]) in _PLAIN_CDR_IDS
 
 
-_STAMP_STRUCTS = {order: struct.Struct(f'{order}iI') for order in _PLAIN_CDR_IDS.values()}
+_STAMP_STRUCTS = {cdr_id: struct.Struct(f'{order}iI') for cdr_id, order in _PLAIN_CDR_IDS.items()}
 
 
 def decode_stamp_ns(data: bytes) -> int:
@@ -296,10 +296,11 @@ def decode_stamp_ns(data: bytes) -> int:
     normalised and WireFormatError for bytes too short to hold one; whatever passes still gets
     its full decode (`decode_vector3_stamped`) before use.
     """
-    if not _is_plain_cdr(data):
+    stamp = _STAMP_STRUCTS.get(bytes(data[:2])) if len(data) >= _ENCAPSULATION_BYTES else None
+    if stamp is None:
         return decode_vector3_stamped(data).stamp_ns
     try:
-        sec, nanosec = _STAMP_STRUCTS[_PLAIN_CDR_IDS[bytes(data[:2])]].unpack_from(data, _ENCAPSULATION_BYTES)
+        sec, nanosec = stamp.unpack_from(data, _ENCAPSULATION_BYTES)
     except struct.error as error:
         raise WireFormatError(f'message ends before its fields ({len(data)} bytes)') from error
     return _checked_stamp_ns(sec, nanosec)

@@ -259,6 +259,8 @@ class MomentumBrakingController:
         if not (0.0 <= ending_damping < 1.0):
             raise ControlLawError(f"ending_damping must be in [0, 1); got {ending_damping!r}")
         self.ending_damping = float(ending_damping)
+        # the zero-vibration shaper's K (its second step is K / (1 + K) of the limit)
+        self.ending_k = math.exp(-self.ending_damping * math.pi / math.sqrt(1.0 - self.ending_damping * self.ending_damping))
         self.prediction_horizon = _at_least("prediction_horizon", prediction_horizon, 0.0)
         self.reversal_factor = _at_least("reversal_factor", reversal_factor, 1.0)
         self.reserve_factor = _at_least("reserve_factor", reserve_factor, 0.0)
@@ -419,9 +421,7 @@ class MomentumBrakingController:
         """
         t_r = self.shaping_time_s
         tau = t_r / self.rise_factor
-        zeta = self.ending_damping
-        k = math.exp(-zeta * math.pi / math.sqrt(1.0 - zeta * zeta))
-        dwell = limit * k / (1.0 + k)
+        dwell = limit * self.ending_k / (1.0 + self.ending_k)
         x_b = dwell * tau / 2.0
         x_a = x_b + dwell * (t_r / 2.0 - tau) + (limit + dwell) * tau / 2.0
         mag = np.abs(value)
