@@ -75,17 +75,24 @@ def run_scenario(params: Path, out: Path, *args: str, timeout: float = 120.0) ->
         kill_leftovers(out)
 
 
+def _terminal_signals() -> None:
+    """In the child, before exec: SIGINT and SIGHUP back to their defaults (see RunningScenario)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGHUP, signal.SIG_DFL)
+
+
 class RunningScenario:
     """run_scenario.sh started in its own session; stopped (then killed) on exit."""
 
     def __init__(self, params: Path, out: Path, *args: str) -> None:
         self.out = out
-        # SIGINT as on a terminal even when pytest itself runs as a background job (a shell
-        # starts those with SIGINT ignored, and bash cannot trap a signal ignored at its start).
+        # SIGINT and SIGHUP as on a terminal even when pytest itself runs as a background job or
+        # under nohup (a shell starts background jobs with SIGINT ignored, nohup ignores SIGHUP,
+        # and bash cannot trap a signal that was ignored when it started)
         self.process = subprocess.Popen(
             [str(RUN_SCENARIO), str(params), '--out', str(out), *args], env=script_environment(),
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
-            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+            preexec_fn=_terminal_signals)
 
     def pid_of(self, name: str, timeout: float = 30.0) -> int:
         """Process id of node `name` (plant, guidance, controller, recorder)."""
