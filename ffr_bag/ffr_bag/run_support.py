@@ -463,7 +463,7 @@ TOPIC_BYTES = {'/clock': 12, '/plant/state': 176, '/plant/imu': 332, '/plant/ene
                '/plant/applied_torque': 60, '/guidance/reference': 200, '/controller/torque': 60,
                '/controller/status': 120}
 PANEL_BYTES = 120
-BAG_FIXED_BYTES = 2 * 1024 * 1024  # schemas, summary, the recorder's reserve (0.5 MB) and a margin
+BAG_FIXED_BYTES = 7 * 512 * 1024  # schemas, summary, the recorder's reserve (2 MB) and a margin
 
 
 def expected_bag_bytes(scenario: Scenario) -> int:
