@@ -20,6 +20,15 @@ if TYPE_CHECKING:
     from rosbags.typesys.store import Typestore
 
 
+# Space held back in the bag folder (a file given back when the disk fills) so that the bag can
+# still be closed and the run's own outputs written when they share its disk: closing writes the
+# open chunk (at most 1 MB; 0.25 s of a fast lock-step run is a few hundred kB), the chunk indexes,
+# metadata.yaml and a summary of about 20 kB of schemas plus 300 bytes per chunk; the plant's
+# report, summary.json and the time series then need the rest. 0.5 MB was too little: the close
+# took it all and a run with its output folder on the full disk lost its summary.json.
+RESERVE_BYTES = 2 * 1024 * 1024
+
+
 class MessageTypeError(LookupError):
     """A message type is neither in the Jazzy type store nor in any installed interface package."""
 

@@ -59,7 +59,7 @@ from rclpy.task import Future
 from rosbags.typesys.base import Nodetype
 
 from ffr.bagfile.mcap_bag import BagWriter
-from ffr_bag.bag_io import MessageTypeError, bench_typestore, ensure_msgtype
+from ffr_bag.bag_io import RESERVE_BYTES, MessageTypeError, bench_typestore, ensure_msgtype
 from ffr_ros.node_process import StopFlag, run_node_process
 from ffr_ros.qos import EitherReliability, is_torque_topic
 
@@ -70,13 +70,6 @@ if TYPE_CHECKING:
 #: Exit codes of the recorder (the run script maps them onto its own table, docs/faults.md).
 EXIT_WRITE_FAILED = 5
 EXIT_DISK_FULL = 7
-# Space held back in the bag folder (a file given back when the disk fills) so that the bag can
-# still be closed and the run's own outputs written when they share its disk: closing writes the
-# open chunk (at most 1 MB; 0.25 s of a fast lock-step run is a few hundred kB), the chunk indexes,
-# metadata.yaml and a summary of about 20 kB of schemas plus 300 bytes per chunk; the plant's
-# report, summary.json and the time series then need the rest. 0.5 MB was too little: the close
-# took it all and a run with its output folder on the full disk lost its summary.json.
-RESERVE_BYTES = 2 * 1024 * 1024
 STATS_PERIOD_S = 1.0
 
 # The plant steps at 1 kHz and may publish every step. Reliable delivery so that nothing is

@@ -35,7 +35,7 @@ from ffr.scenario.parameters import (Scenario, body_inertia, build_scenario, loa
                                     needs_model_inertia, parse_plant_section)
 from ffr.schema.scenario import GUIDANCE_SECTION, PLANT_SECTION
 from ffr.schema.yaml_files import parse_yaml_text, read_text_file
-from ffr_bag.bag_io import BagReadError, messages_by_key, open_bag_reader
+from ffr_bag.bag_io import RESERVE_BYTES, BagReadError, messages_by_key, open_bag_reader
 from ffr_ros import convert, stamps
 from ffr_ros.topics import (
     APPLIED_TORQUE_TOPIC,
@@ -463,7 +463,7 @@ TOPIC_BYTES = {'/clock': 12, '/plant/state': 176, '/plant/imu': 332, '/plant/ene
                '/plant/applied_torque': 60, '/guidance/reference': 200, '/controller/torque': 60,
                '/controller/status': 120}
 PANEL_BYTES = 120
-BAG_FIXED_BYTES = 7 * 512 * 1024  # schemas, summary, the recorder's reserve (2 MB) and a margin
+BAG_FIXED_BYTES = RESERVE_BYTES + 3 * 512 * 1024  # the recorder's reserve, schemas, summary and a margin
 
 
 def expected_bag_bytes(scenario: Scenario) -> int:

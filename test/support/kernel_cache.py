@@ -29,8 +29,8 @@ def warm() -> float:
         params = copy.deepcopy(load_parameter_file(REPO / "params" / name))
         params["ffr_plant_node"].update(plant_keys, duration_s=0.02)
         scenario = build_scenario(params)
-        execute(scenario)
         plant, _ = build_plant(scenario.plant_config)
+        execute(scenario, plant)
         if hasattr(plant, "sim") and plant.model.panel_tip_nodes:
             AppendageGeometry(plant).node_positions()  # the plant node's markers
     return time.perf_counter() - start
