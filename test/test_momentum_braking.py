@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ffr.errors import ParameterError
+from ffr.errors import ControlLawError, ParameterError
 from ffr.gnc.guidance import Reference
 from ffr.gnc.laws.momentum_braking import (
     PANEL_PRESETS,
@@ -197,6 +197,24 @@ def test_ring_period_is_measured_on_the_hub_rate_and_noise_makes_none():
             assert value == pytest.approx(expect, rel=0.02)
 
 
+def test_damping_gain_rises_where_the_momentum_crosses_a_braking_axis():
+    """damping_scale: with H on a diagonal of the x-z face (the braking axes) the factor is 1 on
+    every axis; where H crosses x (H_x = 0) x gets 1 + free_axis_boost (3) and z keeps 1; in between
+    1 / share (share = sqrt(2) |H_i| / |H_xz|); the steering axis y always keeps 1; free_axis_boost
+    0 gives 1 everywhere; a negative boost is refused."""
+    law = MomentumBrakingController(J_STACK, 50.0, 1.0 / 0.0669, panel_damping_bandwidth(0.0669, 0.0611), 0.01)
+    assert law.brake_axes == (0, 2) and law.steer_axis == 1
+    assert law.damping_scale(np.array([800.0, 500.0, -800.0])) == pytest.approx([1.0, 1.0, 1.0])
+    assert law.damping_scale(np.array([0.0, 500.0, -800.0])) == pytest.approx([3.0, 1.0, 1.0])
+    h = np.array([math.sin(math.radians(20.0)), 0.3, math.cos(math.radians(20.0))]) * 1000.0
+    share_x = math.sqrt(2.0) * math.sin(math.radians(20.0))
+    assert law.damping_scale(h) == pytest.approx([1.0 / share_x, 1.0, 1.0])
+    law.free_axis_boost = 0.0
+    assert law.damping_scale(np.array([0.0, 500.0, -800.0])) == pytest.approx([1.0, 1.0, 1.0])
+    with pytest.raises(ControlLawError, match="free_axis_boost"):
+        MomentumBrakingController(J_STACK, 50.0, 15.0, 0.44, 0.01, free_axis_boost=-1.0)
+
+
 def test_panel_lag_is_the_quasi_static_share_of_the_hub_rate():
     """The design's panel lag: kappa / omega_z^2 with kappa = 1 - (f_z / f_p)^2 (0.166 on the stack):
     a 50 N m ramp over one panel period shifts the x rate by 2.9e-5 rad/s (kappa dM/dt / (J_x omega_z^2)),
@@ -244,9 +262,9 @@ def test_braking_ends_in_two_half_steps_that_leave_the_mode_still_and_end_sooner
     (the step sizes, 0.54 and 0.46 T, are the damped mode's); and the rates are within
     0.01 deg/s sooner than with the one-period ramp (``ending="ramp"``), by at least 0.5 s: the ramp
     costs T_r / 2 = 7.5 s of braking at the limit, of which the tolerance hides the last
-    sqrt(2 h T_r / T) = 3.7 s (h = J_x 0.01 deg/s = 23 N m s), the two steps T_r / 4 + T_r / 16 = 4.7 s,
-    of which it hides about the last step's 1.9 s: about 1 s sooner by that count, 0.7 s measured
-    (deterministic), 0.5 s asserted."""
+    sqrt(2 h T_r / T) = 3.7 s (h = J_x 0.01 deg/s = 23 N m s), the two steps T_r / 4 + tau / 2 = 4.2 s
+    (tau = T_r / 16, the law's rise), of which it hides part of the last step: 0.7 s sooner measured
+    (deterministic; the same with tau = T_r / 8), 0.5 s asserted."""
     omega0 = np.deg2rad([0.5, 0.5, 0.5])
     t_r = 1.0 / 0.0669
     settle = {}

@@ -15,18 +15,21 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    constant rate a_i to zero exactly when H_i does (a ramp of T_r: a ramp that lasts one period of
    a mode leaves that mode no residual vibration, its spectrum's first zero being at 1/T_r), and
    the linear branch near rest is the rate loop M = -K_r omega, K_r = J omega_r. The braking
-   command falls at most a_i per second, rises at most ``rise_factor`` a_i (8: in T_r / 8) and
-   reverses at 2 a_i (-T to +T in one T_r, again a one-period ramp). **The end** of the braking
+   command falls at most a_i per second, rises at most ``rise_factor`` a_i (16: in T_r / 16) and,
+   reversing, falls to zero at 2 a_i (in T_r / 2) and then rises. **The end** of the braking
    on the two braking axes (``zero_vibration_ending``, once the time to go is below T_r) is not
    the one-period ramp but two steps down, T -> u_d -> 0, half a ring period apart (the
-   zero-vibration shaper): it costs about T_r / 4 + T_r / 16 of braking at the limit instead of
+   zero-vibration shaper): it costs about T_r / 4 + T_r / 32 of braking at the limit instead of
    T_r / 2 and leaves the panel as still. Where the gyroscopic turn carries H_i
    through zero (H crossing an axis in the body), the braking axes take the sign of H_i predicted
-   T_r / 2 ahead by that turn, so the reversal ramp is centred on the crossing.
+   3 T_r / 8 ahead by that turn, so the reversal's torque passes zero T_r / 8 after the crossing:
+   with H_hat_i growing linearly through the crossing, a fall over A = T_r / 2 and a fast rise,
+   the braking lost is (A - d)^2 / 2 + d^2 / 2 + d A / 2 - A^2 / 3 (times T |d H_hat_i / dt|) for
+   a zero d after the crossing, least at d = A / 4 (on the stack 0.15 s sooner than d = 0).
    T_r starts at the design period 1 / f_p and becomes the period at which the panel is measured
-   to ring on the hub (``RingPeriodEstimator``, the residual of part 3), so the ending leaves
-   the panel still even when its frequency is off the design (sinc(0.8) = 23 % of the braking's
-   deflection is left by a design-period ramp on a panel 20 % softer).
+   to ring on the hub (``RingPeriodEstimator``, the residual of part 3; kept through the ending),
+   so the ending leaves the panel still even when its frequency is off the design (sinc(0.8) =
+   23 % of the braking's deflection is left by a design-period ramp on a panel 20 % softer).
 2. **Momentum steering through the axis of least inertia** (s; y on the stack). With the two
    other axes (a, b) at their limits, each one's time to go |H_i| / T_i falls at 1 s/s, and the
    axis that finishes first leaves the other to brake alone. A small H_s makes H precess about s
@@ -43,7 +46,10 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    (0.06 rad/s) rather than holding it back, on the stopping curve of the whole y authority with
    the angle to go counted half a shaping time ahead (the shaped y torque reverses that late):
    the faster H passes the braking axis (psi = 90 deg, braked at 1/sqrt(2) of the diagonal's
-   rate), the less braking the turn costs.
+   rate), the less braking the turn costs. Near its target the steering closes on the angle with
+   a time constant of ``steer_time_s`` (15 s, two panel periods): the angle is read off the hub
+   rates, which carry the panel's ring, and a faster loop answers it (at 5 s, with the panel 20 %
+   softer, the y torque hunted at +/-35 N m for 100 s and kept the panel ringing at 30 mm).
 3. **Panel damping through the hub rate.** The linear branch's omega_r is the gain of direct rate
    feedback that damps the first panel mode most: for a hub with one flexible mode, pole omega_p
    (the panel on the free vehicle) and zero omega_z (the panel clamped at its root), the loop
@@ -57,6 +63,12 @@ The law works on the angular momentum estimate H = J (omega - omega_R) of the ri
    0): the half of the damping torque that would add to a braking at the limit is clipped, which
    costs the braking nothing, while a reserve is braking given up whether the damping uses it
    or not (on the stack: a reserve of a quarter of the damping envelope settled 0.9 s later).
+   **Where the damping is cheap** (``damping_scale``): a damping torque d on a braking axis i
+   costs the braking d H_hat_i (d|H|/dt = H_hat . M), and what it does to the panel does not
+   depend on H. Where H crosses axis i in the body, that axis brakes little, so its gain rises as
+   1 / share_i, share_i = sqrt(2) |H_i| / |H_ab| (1 on a diagonal of the braking face), up to
+   1 + ``free_axis_boost`` (3) times: on the stack the x axis takes out most of the ring the
+   start leaves while H crosses it, and the nominal detumble settles 1.9 s sooner.
 
 Parts 1 and 3 act per body axis; part 2 assumes principal body axes (the stack's Eq. 20 tensor is
 diagonal) and is skipped when the steering sensitivity vanishes.
@@ -128,14 +140,18 @@ class RingPeriodEstimator:
 
     The residual of the rigid-body observer (``MomentumBrakingController.panel_rate``) on each
     braking axis is low-passed at 1.5 rad/s (above the panel; it takes out the sensor noise) and
-    its upward zero crossings are timed, a crossing counting only after the signal has been below
-    -arm_level (hysteresis: noise and bias make no crossings). A period is kept when it lies
-    within [0.6, 1.6] times the design period; the estimate is the median of the last five kept
-    periods of both axes, once three are kept (None before). It is what the panel does in the
-    closed loop (the damping pulls it from the free towards the clamped frequency), so the
-    shaping ramps match the ringing the braking has to leave still, whatever the panel's
-    stiffness (a one-period ramp leaves sinc(f T_r) of the step's vibration: 23 % with the panel
-    20 % softer than the design and T_r the design period, 0 with T_r its period).
+    its zero crossings are timed in both directions, an upward crossing counting only after the
+    signal has been below -arm_level and a downward one only after it has been above +arm_level
+    (hysteresis: noise and bias make no crossings). A period is the time from a counted crossing
+    back to the last one of the same direction (an offset moves upward and downward crossings
+    apart, not two of one kind), so each ring period gives two on each axis: a ring that the
+    damping takes out within a few periods is still measured. A period is kept when it lies within
+    [0.6, 1.6] times the design period; the estimate is the median of the last five kept periods
+    of both axes, once three are kept (None before). It is what the panel does in the closed loop
+    (the damping pulls it from the free towards the clamped frequency), so the shaping matches the
+    ringing the braking has to leave still, whatever the panel's stiffness (a one-period ramp
+    leaves sinc(f T_r) of the step's vibration: 23 % with the panel 20 % softer than the design and
+    T_r the design period, 0 with T_r its period).
     """
 
     def __init__(self, design_period_s: float, control_dt: float, axes: tuple[int, ...],
@@ -146,9 +162,11 @@ class RingPeriodEstimator:
         self.gain = min(1.0, self.control_dt * float(lowpass_rad_s))
         self.arm_level = float(arm_level_rad_s)
         self.t = 0.0
-        self.filtered = np.zeros(len(self.axes))
-        self.armed = np.zeros(len(self.axes), dtype=bool)
-        self.last_crossing = np.full(len(self.axes), np.nan)
+        n = len(self.axes)
+        self.filtered = np.zeros(n)
+        # per axis and direction (column 0 upward, 1 downward)
+        self.armed = np.zeros((n, 2), dtype=bool)
+        self.last_crossing = np.full((n, 2), np.nan)
         self.periods: list[float] = []
 
     def update(self, residual: np.ndarray) -> float | None:
@@ -156,16 +174,17 @@ class RingPeriodEstimator:
         self.t += self.control_dt
         value = np.asarray(residual, dtype=float)[list(self.axes)]
         self.filtered += self.gain * (value - self.filtered)
-        self.armed |= self.filtered < -self.arm_level
-        crossing = self.armed & (self.filtered > 0.0)
-        for k in np.flatnonzero(crossing):
-            if math.isfinite(self.last_crossing[k]):
-                period = self.t - self.last_crossing[k]
+        self.armed[:, 0] |= self.filtered < -self.arm_level
+        self.armed[:, 1] |= self.filtered > self.arm_level
+        crossing = self.armed & np.stack([self.filtered > 0.0, self.filtered < 0.0], axis=1)
+        for k, d in zip(*np.nonzero(crossing)):
+            if math.isfinite(self.last_crossing[k, d]):
+                period = self.t - self.last_crossing[k, d]
                 if 0.6 * self.design_period_s <= period <= 1.6 * self.design_period_s:
                     self.periods.append(period)
                     del self.periods[:-5]
-            self.last_crossing[k] = self.t
-            self.armed[k] = False
+            self.last_crossing[k, d] = self.t
+            self.armed[k, d] = False
         if len(self.periods) < 3:
             return None
         return float(np.median(self.periods))
@@ -181,23 +200,26 @@ class MomentumBrakingController:
         rate_bandwidth: omega_r of the terminal rate loop, rad/s.
         control_dt: the control period, s (the slew limit per tick is a dt).
         steering: steer the momentum through the axis of least inertia (default True).
-        steer_time_s: time constant of the steering near its target, s.
+        steer_time_s: time constant of the steering near its target, s (default 15: module
+            docstring, part 2).
         steer_rate_limit: largest precession rate the steering commands, rad/s.
         shape_steering_axis: slew-limit the steering axis's torque too (default True; on the stack
             that torque twists the panel and hardly bends it, the option leaves it unshaped).
         damping_reserve: largest share of the limit the braking leaves to the panel damping.
         observer_bandwidth: rad/s (default omega_r / 4).
-        rise_factor: the braking torque rises at most this many times a_i (>= 1; default 8: 0 to T
-            in T_r / 8, which still filters the panel's higher modes; the rise leaves
-            sinc(1 / rise_factor) of the step's deflection ringing, 0.97 at 8 and 0.90 at 4, so a
-            slower rise buys the first mode little and costs T_r / (2 rise_factor) of braking).
+        rise_factor: the braking torque rises at most this many times a_i (>= 1; default 16: 0 to T
+            in T_r / 16, 0.93 s on the stack). The rise leaves sinc(1 / rise_factor) of the step's
+            deflection ringing, 0.99 at 16, 0.97 at 8 and 0.90 at 4, so a slower rise buys the first
+            mode little and costs T_r / (2 rise_factor) of braking; the damping takes out what it
+            leaves (on the stack 8 settled 0.9 s later nominally; 12 to 20 within 0.1 s of 16).
         corner_target: while steering, brake towards the corner of the target diagonal rather than
             with the present sign of H (default False: measured slower on the stack).
         prediction_horizon: the braking axes take the sign of H predicted this many shaping times
-            ahead by the gyroscopic term alone (default 0.5: a reversal ramp is centred on the
-            crossing; 0 brakes with the present sign).
-        reversal_factor: a braking torque that changes sign slews at this many times a_i (default 2:
-            -T to +T in one shaping time, the same one-period ramp that leaves the panel still).
+            ahead by the gyroscopic term alone (default 0.375: the reversal's torque passes zero
+            T_r / 8 after the crossing, module docstring part 1; 0.5 at the crossing; 0 brakes with
+            the present sign).
+        reversal_factor: a braking torque that changes sign falls to zero at this many times a_i
+            (default 2: in half a shaping time), and then rises at ``rise_factor`` a_i.
         reserve_factor: the braking leaves this many times the damping envelope to the damping
             (default 0: none, module docstring part 3; at most damping_reserve of the limit).
         adapt_shaping: measure the panel's ringing period on the hub rate (``RingPeriodEstimator``)
@@ -213,17 +235,20 @@ class MomentumBrakingController:
             (the square-root branch to rest, one ramp of T_r).
         ending_damping: the ring's damping ratio in the closed loop, which sets the zero-vibration
             step sizes (``design_momentum_braking`` passes ``panel_mode_damping``; default 0).
+        free_axis_boost: the damping gain on a braking axis rises as 1 / share up to 1 + this many
+            times (``damping_scale``; default 2; 0: the same gain everywhere).
     """
 
     mode = "rate"
 
     def __init__(self, model_inertia: np.ndarray, torque_limit: float | np.ndarray, shaping_time_s: float,
-                 rate_bandwidth: float, control_dt: float, steering: bool = True, steer_time_s: float = 5.0,
+                 rate_bandwidth: float, control_dt: float, steering: bool = True, steer_time_s: float = 15.0,
                  steer_rate_limit: float = 0.06, shape_steering_axis: bool = True, damping_reserve: float = 0.3,
-                 observer_bandwidth: float | None = None, rise_factor: float = 8.0,
-                 corner_target: bool = False, prediction_horizon: float = 0.5, reversal_factor: float = 2.0,
+                 observer_bandwidth: float | None = None, rise_factor: float = 16.0,
+                 corner_target: bool = False, prediction_horizon: float = 0.375, reversal_factor: float = 2.0,
                  reserve_factor: float = 0.0, adapt_shaping: bool = True, panel_lag_s2: float = 0.0,
-                 steer_margin: float = 1.0, steer_lag: float = 0.5, ending: str = "zero_vibration", ending_damping: float = 0.0) -> None:
+                 steer_margin: float = 1.0, steer_lag: float = 0.5, ending: str = "zero_vibration", ending_damping: float = 0.0,
+                 free_axis_boost: float = 2.0) -> None:
         self.model_inertia = model_inertia_matrix(model_inertia)
         self.inverse_inertia = np.linalg.inv(self.model_inertia)
         self.torque_limit = gain_vector(torque_limit, "torque_limit")
@@ -244,6 +269,7 @@ class MomentumBrakingController:
         # the rate-loop bandwidth, which sits near the panel frequency), so its residual is the panel's
         self.observer_bandwidth = float(observer_bandwidth) if observer_bandwidth else 0.25 * self.rate_bandwidth
         self.damping_gain = np.diag(self.model_inertia) * self.rate_bandwidth
+        self.free_axis_boost = _at_least("free_axis_boost", free_axis_boost, 0.0)
         self.rise_factor = _at_least("rise_factor", rise_factor, 1.0)
         self.corner_target = bool(corner_target)
         self.shape_steering_axis = bool(shape_steering_axis)
@@ -366,6 +392,23 @@ class MomentumBrakingController:
         limit = self.model_inertia[s, s] * self.steer_rate_limit * 2.0
         return fade * float(np.clip((wanted - c0) / c1, -limit, limit))
 
+    def damping_scale(self, h: np.ndarray) -> np.ndarray:
+        """Factor on the damping gain per axis: 1 / share_i on a braking axis, within [1, 1 + free_axis_boost].
+
+        share_i = sqrt(2) |H_i| / |H_ab| is 1 with H on a diagonal of the braking face and 0 where H
+        crosses axis i. A damping torque d on axis i changes d|H|/dt = H_hat . M by d H_hat_i,
+        while what it does to the panel does not depend on H, so near a crossing the same braking
+        given up buys 1 / share_i times the damping it buys on the diagonal (module docstring,
+        part 3). The steering axis keeps factor 1.
+        """
+        scale = np.ones(3)
+        axes = list(self.brake_axes)
+        norm = float(np.linalg.norm(h[axes]))
+        if self.free_axis_boost > 0.0 and norm > 0.0:
+            share = math.sqrt(2.0) * np.abs(h[axes]) / norm
+            scale[axes] = np.clip(1.0 / np.maximum(share, 1e-12), 1.0, 1.0 + self.free_axis_boost)
+        return scale
+
     def panel_rate(self, state: HubState) -> np.ndarray:
         """The hub rate not explained by the rigid vehicle (rad/s): the panel's share.
 
@@ -434,15 +477,17 @@ class MomentumBrakingController:
         """Commanded body torque, N m: the slew-limited braking demand plus the panel damping, within T."""
         h = self.momentum(state, ref)
         self.steer_momentum = self.steering_momentum(h)
-        # the braking axes brake the momentum they will have half a ramp from now (the gyroscopic
-        # turn alone): where H crosses an axis the reversal ramp is then centred on the crossing
+        # the braking axes brake the momentum they will have 3/8 of a shaping time from now (the
+        # gyroscopic turn alone): where H crosses an axis the reversal's torque then passes zero
+        # an eighth of a shaping time after the crossing, where it loses the least braking
         error = h + self.prediction_horizon * self.shaping_time_s * (-cross3(self.inverse_inertia @ h, h))
         error[self.steer_axis] = h[self.steer_axis] - self.steer_momentum
         residual = self.panel_rate(state)
-        damping = -self.damping_gain * residual
+        damping = -self.damping_gain * self.damping_scale(h) * residual
         if self.adapt_shaping:
             period = self.ring.update(residual)
-            if period is not None:
+            # measured while braking, kept through the ending (what rings after it is the rate loop's)
+            if period is not None and self.time_to_go > self.shaping_time_s:
                 self.shaping_time_s = period
                 self.slew = self.torque_limit / period
         # the braking leaves room for the damping torque: reserve_factor times its envelope (peak
