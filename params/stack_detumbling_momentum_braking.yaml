@@ -2,11 +2,12 @@
 # condition) at +/-50 N m, rigid hub (inertia completes Eq. 20), with our flexible-aware detumbling
 # law (strategy momentum_braking, docs/control.md): braking at the corner of the torque box with the
 # momentum steered through y onto a diagonal of the x-z face, the torque shaped with the panel's
-# period (1 / 0.0669 Hz at first, then the ring period measured on the hub rate): a reversal ramped
-# over one period and the end in two half steps half a period apart; a rate loop placed for panel
-# damping. The lower bound on the time is 161.3 s (the x-z face's momentum, which the y torque
-# cannot brake, at sqrt(2) 50 N m; |H0| / (sqrt(3) 50 N m) = 133 s is the box's), in summary.json
-# as detumble_bound_s; settled at 176.3 s (1.09 times it) with the panel still. See docs/scenarios.md.
+# period (1 / 0.0669 Hz at first, then the ring period measured on the hub rate): a reversal ramped over one period and the end in two half steps half a period apart; a
+# rate loop placed for panel damping, its gain raised on an axis the momentum crosses. The lower
+# bound on the time is 161.3 s (the x-z face's momentum, which the y torque cannot brake, at
+# sqrt(2) 50 N m; |H0| / (sqrt(3) 50 N m) = 133.5 s is the box's), in summary.json as
+# detumble_bound_s; settled at 173.6 s (1.076 times it, 1.30 times the box's) with the panel
+# still. See docs/scenarios.md.
 ffr_plant_node:
   ros__parameters:
     model: stack
