@@ -211,7 +211,7 @@ class MomentumBrakingController:
             in T_r / 16, 0.93 s on the stack). The rise leaves sinc(1 / rise_factor) of the step's
             deflection ringing, 0.99 at 16, 0.97 at 8 and 0.90 at 4, so a slower rise buys the first
             mode little and costs T_r / (2 rise_factor) of braking; the damping takes out what it
-            leaves (on the stack 8 settled 0.9 s later nominally; 12 to 20 within 0.1 s of 16).
+            leaves (on the stack 8 settled 0.7-0.9 s later nominally, 12 0.3 s later, 14 to 20 within 0.1 s).
         corner_target: while steering, brake towards the corner of the target diagonal rather than
             with the present sign of H (default False: measured slower on the stack).
         prediction_horizon: the braking axes take the sign of H predicted this many shaping times
