@@ -108,8 +108,14 @@ def _messages(bag: Path) -> dict[str, list]:
 def test_two_lockstep_runs_record_identical_payloads(runs):
     a = _messages(runs['ros_a'] / 'bag')
     b = _messages(runs['ros_b'] / 'bag')
-    # plant/outcome: one message at the end, stamped on receipt (it has no header): same payload
-    assert [m for _, m in a.pop('/plant/outcome')] == [m for _, m in b.pop('/plant/outcome')]
+    # plant/outcome: one message at the end without a header, stamped at the bag's latest stamp
+    # when it came: on the sim-time axis at the last tick (within a tick: the last tick's topics
+    # come from several writers), not at the recorder's wall clock; the same payload in both runs
+    outcome_a, outcome_b = a.pop('/plant/outcome'), b.pop('/plant/outcome')
+    assert [m for _, m in outcome_a] == [m for _, m in outcome_b]
+    clock = [t for t, _ in a['/clock']]
+    for (stamp, _) in (outcome_a[0], outcome_b[0]):
+        assert clock[-2] <= stamp <= clock[-1]
     assert set(a) == set(b) == set(TOPICS) | {'/plant/markers'}
     for topic in TOPICS:
         assert len(a[topic]) == len(b[topic]) == TICKS, topic

@@ -13,7 +13,9 @@ Parameters:
   node clock at reception (sim time when ``use_sim_time`` is true), like ``ros2 bag record``;
   ``header`` uses the message's own ``header.stamp`` where its type starts with a
   std_msgs/Header, the time itself for rosgraph_msgs/Clock (so a lock-step run gives the same
-  bag twice), and the receive time for other types.
+  bag twice), and for other types (plant/outcome) the latest stamp the bag holds so far: the
+  node clock is the wall clock, which would put one message 57 years after the rest of a
+  sim-time bag and stretch its timeline in Foxglove and ``ros2 bag info`` to match.
 - ``qos_depth`` (integer, default 1000): keep-last depth of every subscription.
 - ``ready_file`` (string, optional): a file the recorder writes once every topic of
   ``ready_topics`` (default: all of ``topics``) has at least one matched publisher, so that a
@@ -251,6 +253,7 @@ class RecorderNode(Node):
         topics = list(self._required('topics'))
         types = self._optional('topic_types') or []
         self._timestamp_source = self.get_parameter('timestamp_source').value
+        self._latest_stamp_ns = 0  # the latest timestamp written, over all topics
         depth = self.get_parameter('qos_depth').value
         self._validate(bag_path, topics, types, depth)
         self._bag_path = bag_path
@@ -379,6 +382,9 @@ class RecorderNode(Node):
                 f'{recording.topic}: a message of {len(raw)} bytes has no usable stamp; recorded at '
                 f'the topic\'s last timestamp', throttle_duration_sec=1.0)
             return recording.last_timestamp_ns
+        if self._timestamp_source == 'header':
+            # no stamp of its own: on the bag's time axis, with what was recorded last
+            return self._latest_stamp_ns
         return max(0, self.get_clock().now().nanoseconds)
 
     def _record(self, recording: TopicRecording, raw: bytes) -> None:
@@ -392,6 +398,7 @@ class RecorderNode(Node):
             self._write_failed(error)
             return
         recording.last_timestamp_ns = timestamp
+        self._latest_stamp_ns = max(self._latest_stamp_ns, timestamp)
         recording.count += 1
         self.messages_received += 1
 
